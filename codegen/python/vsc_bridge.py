@@ -1,0 +1,620 @@
+"""CasADi bridge of vsc-codegen: derive a constrained plant's functions symbolically.
+
+vsc-codegen runs this script at build time with one JSON request on stdin and reads
+one JSON response from stdout; the protocol is specified in docs/BRIDGE.md. The
+request declares a plant of "Variable structure control of constrained dynamic
+systems", eq. (1)-(2),
+
+    M(q) q'' + F(q, q') = u + J(q)^T lambda,    phi(q) = 0,    J = dphi/dq,
+
+and optionally the free coordinates x2 = X2(q) of the transformation X = [phi; X2]
+of eq. (8)-(12). The script builds CasADi SX expressions for every requested
+function of the table in docs/BRIDGE.md, compiles each into a `casadi.Function` with
+common subexpression elimination and writes out its instruction tape. Derivatives
+are taken only by `jacobian` and `jtimes`; the linear algebra is unrolled by hand
+(LDL^T for symmetric positive definite matrices, Householder QR for dX/dq) so the
+tape is straight-line code without `inv`, `solve` or `pinv`.
+
+Before deriving anything the script checks the model numerically at seeded sample
+points (inertia symmetric positive definite, constraints independent, dX/dq
+invertible); problems are reported as `diagnostics` and then no functions are
+returned.
+
+Exit codes: 0 response written, 3 `import casadi` failed, 4 wrong CasADi version,
+1 invalid request (one-line message on stderr), other failures raise.
+"""
+
+import sys
+
+CASADI_VERSION = "3.8.2"
+
+try:
+    import casadi as ca
+except Exception as exc:  # any failure to load CasADi means "not usable"
+    sys.stderr.write(f"vsc_bridge: cannot import casadi: {exc!r}\n")
+    sys.exit(3)
+if ca.__version__ != CASADI_VERSION:
+    sys.stderr.write(f"casadi {ca.__version__}\n")
+    sys.exit(4)
+
+import json  # noqa: E402  (imported after the CasADi checks on purpose)
+import math  # noqa: E402
+import operator  # noqa: E402
+import random  # noqa: E402
+import struct  # noqa: E402
+from functools import cached_property  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+PROTOCOL = 1
+
+SAMPLE_SEED = 20240601
+"""Seed of the sample points of the model checks."""
+
+SAMPLE_COUNT = 8
+"""Number of sample points of the model checks."""
+
+RECURSION_LIMIT = 20000
+"""Room for deeply nested EXPR trees (long sums) in json.load and to_sx."""
+
+UNARY = {
+    "neg": operator.neg,
+    "sqrt": ca.sqrt,
+    "sin": ca.sin,
+    "cos": ca.cos,
+    "tan": ca.tan,
+    "exp": ca.exp,
+    "ln": ca.log,
+    "abs": ca.fabs,
+}
+BINARY = {
+    "add": operator.add,
+    "sub": operator.sub,
+    "mul": operator.mul,
+    "div": operator.truediv,
+    "powf": ca.power,
+}
+
+GROUPS = ("q", "qd", "u", "p")
+
+OP_NAMES = {}
+for _name in sorted(n for n in dir(ca) if n.startswith("OP_")):
+    OP_NAMES.setdefault(getattr(ca, _name), _name)
+del _name
+
+
+class BridgeError(Exception):
+    """An invalid request; reported as one line on stderr with exit code 1."""
+
+
+def is_number(value):
+    """Whether a JSON value is a finite number (not a bool)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def to_sx(expr, symbols, where):
+    """Convert one EXPR of the request (docs/BRIDGE.md) into a CasADi SX scalar.
+
+    `symbols` maps declared names to SX symbols; `where` names the field for errors.
+    """
+    if not isinstance(expr, dict):
+        raise BridgeError(f"{where}: expected an expression object, got {expr!r}")
+    if "lit" in expr:
+        value = expr["lit"]
+        if not is_number(value):
+            raise BridgeError(f"{where}: literal {value!r} is not a finite number")
+        return ca.SX(float(value))
+    if "var" in expr:
+        name = expr["var"]
+        if name not in symbols:
+            raise BridgeError(f"{where}: unknown variable `{name}`")
+        return symbols[name]
+    op = expr.get("op")
+    args = expr.get("args")
+    if not isinstance(args, list):
+        raise BridgeError(f"{where}: expression {expr!r} has no `lit`, `var` or `op` with `args`")
+    if op == "powi":
+        n = expr.get("n")
+        if len(args) != 1 or isinstance(n, bool) or not isinstance(n, int):
+            raise BridgeError(f"{where}: `powi` takes one argument and an integer `n`")
+        return to_sx(args[0], symbols, where) ** n
+    if op in UNARY:
+        arity, fun = 1, UNARY[op]
+    elif op in BINARY:
+        arity, fun = 2, BINARY[op]
+    else:
+        raise BridgeError(f"{where}: unknown op `{op}`")
+    if len(args) != arity:
+        raise BridgeError(f"{where}: op `{op}` takes {arity} argument(s), got {len(args)}")
+    return fun(*(to_sx(arg, symbols, where) for arg in args))
+
+
+def column(items):
+    """An SX column vector of the given SX scalars (0 x 1 when empty)."""
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
+
+
+def matrix(rows):
+    """An SX matrix of a list of rows of SX scalars, entries that are exactly zero
+    made structural zeros."""
+    return ca.sparsify(ca.vertcat(*(ca.horzcat(*row) for row in rows)))
+
+
+def entries(mat):
+    """The entries of an SX matrix as a list of rows of SX scalars (zeros explicit)."""
+    dense = ca.densify(mat)
+    return [[dense[i, j] for j in range(dense.size2())] for i in range(dense.size1())]
+
+
+def ldl_solve(a, b):
+    """Solve a x = b for a symmetric positive definite SX matrix a, unrolled.
+
+    Factor a = L D L^T (unit lower triangular L, diagonal D; only the lower triangle
+    of a is read), then forward substitution L y = b, scaling z = D^-1 y and back
+    substitution L^T x = z, column by column of b. Used for M (eq. 5-6), for
+    A = J M^-1 J^T (eq. 5) and for J J^T and Y^T Y of K^+ (eq. 32).
+    """
+    a, b = entries(a), entries(b)
+    k = len(a)
+    low = [[None] * k for _ in range(k)]
+    diag, inv_diag = [None] * k, [None] * k
+    for j in range(k):
+        diag[j] = a[j][j] - sum(low[j][l] ** 2 * diag[l] for l in range(j))
+        inv_diag[j] = 1 / diag[j]
+        for i in range(j + 1, k):
+            low[i][j] = (a[i][j] - sum(low[i][l] * low[j][l] * diag[l] for l in range(j))) * inv_diag[j]
+    x = [[None] * len(b[0]) for _ in range(k)]
+    for c in range(len(b[0])):
+        y = [None] * k
+        for i in range(k):
+            y[i] = b[i][c] - sum(low[i][l] * y[l] for l in range(i))
+        for i in reversed(range(k)):
+            x[i][c] = y[i] * inv_diag[i] - sum(low[l][i] * x[l][c] for l in range(i + 1, k))
+    return matrix(x)
+
+
+def householder_inverse(d):
+    """The inverse T = D^-1 of a square SX matrix by an unrolled Householder QR.
+
+    D = Q R with Q^T = H_(n-2) ... H_0, H_k = I - v v^T / (v^T v), v = x + s |x| e1,
+    x the k-th column of R from the diagonal down and s = copysign(1, x_1), so the
+    factorisation has no branch and x_1 = 0 works; v^T v = 2 |x| (|x| + |x_1|).
+    Then T = R^-1 Q^T by back substitution. Used for T = (dX/dq)^-1 of eq. (8)-(12).
+    """
+    r = entries(d)
+    n = len(r)
+    qt = [[ca.SX(1.0 if i == j else 0.0) for j in range(n)] for i in range(n)]
+    for k in range(n - 1):
+        x = [r[i][k] for i in range(k, n)]
+        norm = ca.sqrt(sum(xi ** 2 for xi in x))
+        sign = ca.copysign(1, x[0])
+        v = [x[0] + sign * norm] + x[1:]
+        beta = 1 / (norm * (norm + ca.fabs(x[0])))
+        for mat, first in ((r, k + 1), (qt, 0)):
+            for j in range(first, n):
+                w = beta * sum(v[i - k] * mat[i][j] for i in range(k, n))
+                for i in range(k, n):
+                    mat[i][j] = mat[i][j] - w * v[i - k]
+        r[k][k] = -sign * norm
+        for i in range(k + 1, n):
+            r[i][k] = ca.SX(0.0)
+    inv_diag = [1 / r[i][i] for i in range(n)]
+    t = [[None] * n for _ in range(n)]
+    for c in range(n):
+        for i in reversed(range(n)):
+            t[i][c] = (qt[i][c] - sum(r[i][l] * t[l][c] for l in range(i + 1, n))) * inv_diag[i]
+    return matrix(t)
+
+
+def names(request, key):
+    """The list of names under `key`, checked to be a list of strings."""
+    value = request.get(key)
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise BridgeError(f"`{key}` must be a list of names")
+    return value
+
+
+def expr_list(request, key, length):
+    """The list of EXPR under `key`, checked to have `length` entries (None: any)."""
+    value = request.get(key)
+    if not isinstance(value, list) or (length is not None and len(value) != length):
+        want = "a list" if length is None else f"a list of {length} expressions"
+        raise BridgeError(f"`{key}` must be {want}")
+    return value
+
+
+class Plant:
+    """The declared plant as CasADi SX expressions, and every derived quantity.
+
+    The derived quantities are cached properties, so only what the requested
+    functions need is built, each once.
+    """
+
+    def __init__(self, request):
+        if request.get("protocol") != PROTOCOL:
+            raise BridgeError(f"unsupported protocol {request.get('protocol')!r}; "
+                              f"this bridge speaks protocol {PROTOCOL}")
+        coords = names(request, "coordinates")
+        vels = names(request, "velocities")
+        params = request.get("parameters")
+        if not isinstance(params, list) or not all(isinstance(p, dict) and isinstance(p.get("name"), str)
+                                                   for p in params):
+            raise BridgeError("`parameters` must be a list of {\"name\", \"nominal\"} objects")
+        par_names = [p["name"] for p in params]
+        self.n = n = len(coords)
+        if n == 0 or len(vels) != n:
+            raise BridgeError(f"need at least one coordinate and as many velocities "
+                              f"({len(coords)} coordinates, {len(vels)} velocities)")
+        declared = coords + vels + par_names
+        for name in declared:
+            if declared.count(name) > 1:
+                raise BridgeError(f"name `{name}` is declared twice")
+        self.coordinates = coords
+        self.nominal = []
+        for p in params:
+            value = p.get("nominal")
+            if not is_number(value):
+                raise BridgeError(f"parameter `{p['name']}`: nominal {value!r} is not a finite number")
+            self.nominal.append(float(value))
+
+        q_syms = [ca.SX.sym(name) for name in coords]
+        qd_syms = [ca.SX.sym(name) for name in vels]
+        p_syms = [ca.SX.sym(name) for name in par_names]
+        symbols = dict(zip(declared, q_syms + qd_syms + p_syms))
+        self.q, self.qd = column(q_syms), column(qd_syms)
+        self.groups = {
+            "q": self.q,
+            "qd": self.qd,
+            "u": column([ca.SX.sym(f"u{i + 1}") for i in range(n)]),
+            "p": column(p_syms) if p_syms else ca.SX.sym("p", 0),
+        }
+
+        inertia = expr_list(request, "inertia", n)
+        if not all(isinstance(row, list) and len(row) == n for row in inertia):
+            raise BridgeError(f"`inertia` must be {n} rows of {n} expressions")
+        self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]") for j, e in enumerate(row)]
+                         for i, row in enumerate(inertia)])
+        bias = expr_list(request, "bias", n)
+        self.F = column([to_sx(e, symbols, f"bias[{i}]") for i, e in enumerate(bias)])
+        constraint = expr_list(request, "constraint", None)
+        if not constraint:
+            raise BridgeError("`constraint` must have at least one row")
+        self.m = len(constraint)
+        self.phi = column([to_sx(e, symbols, f"constraint[{i}]") for i, e in enumerate(constraint)])
+        tangent = request.get("tangent")
+        if tangent is None:
+            self.X2 = None
+        else:
+            tangent = expr_list(request, "tangent", None)
+            self.X2 = column([to_sx(e, symbols, f"tangent[{i}]") for i, e in enumerate(tangent)])
+
+    @cached_property
+    def J(self):
+        """J = dphi/dq, eq. (1)."""
+        return ca.jacobian(self.phi, self.q)
+
+    @cached_property
+    def gamma(self):
+        """gamma = J' q' = d(J q')/dq q', the term of eq. (4)."""
+        return ca.jtimes(ca.mtimes(self.J, self.qd), self.q, self.qd)
+
+    @cached_property
+    def Y(self):
+        """Y = M^-1 J^T (so Y^T = J M^-1 since M is symmetric)."""
+        return ldl_solve(self.M, self.J.T)
+
+    @cached_property
+    def A(self):
+        """A = J M^-1 J^T, eq. (5)."""
+        return ca.mtimes(self.J, self.Y)
+
+    @cached_property
+    def lam(self):
+        """lambda = A^-1 [J M^-1 (F - u) - gamma], eq. (5)."""
+        return ldl_solve(self.A, ca.mtimes(self.Y.T, self.F - self.groups["u"]) - self.gamma)
+
+    @cached_property
+    def K(self):
+        """K = I - J^T A^-1 J M^-1, eq. (6)."""
+        return ca.SX.eye(self.n) - ca.mtimes(self.J.T, ldl_solve(self.A, self.Y.T))
+
+    @cached_property
+    def K_pinv(self):
+        """K^+ = (I - J^T (J J^T)^-1 J)(I - Y (Y^T Y)^-1 Y^T), Y = M^-1 J^T, for eq. (32).
+
+        K is an oblique projector with null space range(J^T) and range null(J M^-1);
+        its pseudoinverse is the orthogonal projector onto null(J) times the
+        orthogonal projector onto null(J M^-1) = range(Y)^perp.
+        """
+        eye, J, Y = ca.SX.eye(self.n), self.J, self.Y
+        onto_null_j = eye - ca.mtimes(J.T, ldl_solve(ca.mtimes(J, J.T), J))
+        onto_range_k = eye - ca.mtimes(Y, ldl_solve(ca.mtimes(Y.T, Y), Y.T))
+        return ca.mtimes(onto_null_j, onto_range_k)
+
+    @cached_property
+    def H(self):
+        """H = K F + J^T A^-1 gamma, eq. (6)."""
+        return ca.mtimes(self.K, self.F) + ca.mtimes(self.J.T, ldl_solve(self.A, self.gamma))
+
+    @cached_property
+    def dX2(self):
+        """dX2/dq, the lower block of D = dX/dq."""
+        return ca.jacobian(self.X2, self.q)
+
+    @cached_property
+    def x2dot(self):
+        """x2' = dX2/dq q'."""
+        return ca.mtimes(self.dX2, self.qd)
+
+    @cached_property
+    def D(self):
+        """D = dX/dq for X = [phi; X2], so that x' = D q'."""
+        return ca.vertcat(self.J, self.dX2)
+
+    @cached_property
+    def T(self):
+        """T = D^-1, so that q' = T x' (eq. 8-12)."""
+        return householder_inverse(self.D)
+
+    @cached_property
+    def Tdot_xdot(self):
+        """T' x' = -T (d(D q')/dq q'), from d/dt (T D) = 0, for eq. (12)."""
+        return -ca.mtimes(self.T, ca.jtimes(ca.mtimes(self.D, self.qd), self.q, self.qd))
+
+    @cached_property
+    def M_bar(self):
+        """M_bar = T^T M T, eq. (11)."""
+        return ca.mtimes([self.T.T, self.M, self.T])
+
+    @cached_property
+    def F_bar(self):
+        """F_bar = T^T (F + M T' x'), eq. (12)."""
+        return ca.mtimes(self.T.T, self.F + ca.mtimes(self.M, self.Tdot_xdot))
+
+
+FUNCTIONS = {
+    "inertia": (("q", "p"), (("M", "M"),), False),
+    "bias": (("q", "qd", "p"), (("F", "F"),), False),
+    "constraint": (("q", "p"), (("phi", "phi"),), False),
+    "jacobian": (("q", "p"), (("J", "J"),), False),
+    "jacobian_dot_qdot": (("q", "qd", "p"), (("gamma", "gamma"),), False),
+    "contact_force": (("q", "qd", "u", "p"), (("lambda", "lam"),), False),
+    "projector": (("q", "p"), (("K", "K"),), False),
+    "projector_pinv": (("q", "p"), (("K_pinv", "K_pinv"),), False),
+    "reduced_bias": (("q", "qd", "p"), (("H", "H"),), False),
+    "chart": (("q", "qd", "p"), (("x2", "X2"), ("dx2", "x2dot")), True),
+    "transform": (("q", "p"), (("T", "T"),), True),
+    "transformed_inertia": (("q", "p"), (("M_bar", "M_bar"),), True),
+    "transformed_bias": (("q", "qd", "p"), (("F_bar", "F_bar"),), True),
+}
+"""name -> (input groups it needs, ((output name, Plant attribute), ...), needs tangent)."""
+
+
+def resolve(request, plant):
+    """Check the requested functions against FUNCTIONS; return (name, groups) pairs."""
+    requested = request.get("functions")
+    if not isinstance(requested, list):
+        raise BridgeError("`functions` must be a list")
+    resolved = []
+    for spec in requested:
+        name = spec.get("name") if isinstance(spec, dict) else None
+        if name not in FUNCTIONS:
+            raise BridgeError(f"unknown function `{name}`; known functions: {', '.join(FUNCTIONS)}")
+        groups = spec.get("inputs")
+        if not isinstance(groups, list) or any(g not in GROUPS or groups.count(g) > 1 for g in groups):
+            raise BridgeError(f"function `{name}`: inputs {groups!r} must be distinct groups among "
+                              f"{', '.join(GROUPS)}")
+        needed, _, needs_tangent = FUNCTIONS[name]
+        missing = [g for g in needed if g not in groups]
+        if missing:
+            raise BridgeError(f"function `{name}` needs input group(s) {', '.join(missing)}")
+        if needs_tangent and plant.X2 is None:
+            raise BridgeError(f"function `{name}` needs a `tangent`")
+        resolved.append((name, groups))
+    return resolved
+
+
+def build(plant, name, groups):
+    """The CasADi Function `name` of the table in docs/BRIDGE.md, inputs `groups`."""
+    outputs = FUNCTIONS[name][1]
+    return ca.Function(
+        name,
+        [plant.groups[g] for g in groups],
+        [ca.sparsify(getattr(plant, attr)) for _, attr in outputs],
+        list(groups),
+        [out for out, _ in outputs],
+        {"cse": True},
+    )
+
+
+def bits(value):
+    """The IEEE-754 bit pattern of a float as an unsigned 64-bit integer."""
+    return struct.unpack("<Q", struct.pack("<d", value))[0]
+
+
+def export(function, groups):
+    """The response entry of a CasADi Function: inputs, outputs and instruction tape."""
+    outputs = []
+    for i in range(function.n_out()):
+        sp = function.sparsity_out(i)
+        rows, cols = sp.get_triplet()
+        outputs.append({
+            "name": function.name_out(i),
+            "rows": sp.size1(),
+            "cols": sp.size2(),
+            "nonzeros": [[r, c] for r, c in zip(rows, cols)],
+        })
+    instructions = []
+    for k in range(function.n_instructions()):
+        op = function.instruction_id(k)
+        constant = bits(function.instruction_constant(k)) if op == ca.OP_CONST else None
+        instructions.append([OP_NAMES[op], function.instruction_input(k), function.instruction_output(k),
+                             constant])
+    return {
+        "name": function.name(),
+        "inputs": [{"group": g, "size": function.sparsity_in(i).nnz()} for i, g in enumerate(groups)],
+        "outputs": outputs,
+        "instructions": instructions,
+    }
+
+
+def fmt(value):
+    """A number for a diagnostic message, to 3 significant digits."""
+    return f"{value:.3g}"
+
+
+class Diagnostics:
+    """The model checks of docs/BRIDGE.md at seeded sample points.
+
+    Coordinates are drawn uniformly from [-1, 1] (random.Random(SAMPLE_SEED)),
+    parameters are at their nominal values. A check that another problem already
+    explains is skipped (no definiteness check of a non-symmetric inertia, no rank
+    check when a constraint row is constant, no check of dX/dq when J is rank
+    deficient), but every independent problem is reported.
+    """
+
+    def __init__(self, plant):
+        self.plant = plant
+        self.found = []
+        rng = random.Random(SAMPLE_SEED)
+        self.samples = [[rng.uniform(-1.0, 1.0) for _ in range(plant.n)] for _ in range(SAMPLE_COUNT)]
+
+    def report(self, field, entry, message):
+        """Record one diagnostic."""
+        self.found.append({"field": field, "entry": entry, "message": message})
+
+    def where(self, q):
+        """The sample point as `q1 = 0.1, q2 = -0.5` for a message."""
+        return ", ".join(f"{name} = {round(v, 3) + 0.0}" for name, v in zip(self.plant.coordinates, q))
+
+    def evaluate(self, expr):
+        """expr(q, p) at every sample point as numpy arrays (parameters nominal)."""
+        f = ca.Function("check", [self.plant.q, self.plant.groups["p"]], [expr])
+        return [np.array(f(q, self.plant.nominal).full(), dtype=float) for q in self.samples]
+
+    def finite(self, field, values, what):
+        """Report the first sample where `values` has a non-finite entry."""
+        for q, v in zip(self.samples, values):
+            if not np.all(np.isfinite(v)):
+                self.report(field, None, f"{what} is not finite at {self.where(q)}; the model must be "
+                            "defined for coordinates in [-1, 1], where it is checked")
+                return False
+        return True
+
+    def run(self):
+        """Run all checks; the list of diagnostics (empty when the model is fine)."""
+        self.check_inertia()
+        self.check_tangent(self.check_constraint())
+        return self.found
+
+    def check_inertia(self):
+        """M symmetric and positive definite at every sample (eq. 18 needs both)."""
+        values = self.evaluate(self.plant.M)
+        if not self.finite("inertia", values, "`inertia`"):
+            return
+        n, symmetric = self.plant.n, True
+        for i in range(n):
+            for j in range(i + 1, n):
+                for q, mat in zip(self.samples, values):
+                    if abs(mat[i, j] - mat[j, i]) > 1e-9 * (1.0 + np.max(np.abs(mat))):
+                        self.report("inertia", [i, j],
+                                    f"`inertia` is not symmetric: entry [{i}][{j}] is {fmt(mat[i, j])} but entry "
+                                    f"[{j}][{i}] is {fmt(mat[j, i])} at {self.where(q)}; an inertia matrix must "
+                                    "equal its transpose")
+                        symmetric = False
+                        break
+        if not symmetric:
+            return
+        for q, mat in zip(self.samples, values):
+            eig = np.linalg.eigvalsh(mat)
+            if eig[0] <= 1e-12 * np.max(np.abs(eig)):
+                self.report("inertia", None,
+                            f"`inertia` is not positive definite: its smallest eigenvalue is {fmt(eig[0])} at "
+                            f"{self.where(q)}; an inertia matrix must be positive definite at every "
+                            "configuration (check the signs of its entries and the parameters' nominal values)")
+                return
+
+    def check_constraint(self):
+        """Every row of phi depends on q, and J has full row rank (eq. 5 needs A invertible).
+
+        Returns whether the constraint passed, so that the tangent can be checked.
+        """
+        values = self.evaluate(self.plant.J)
+        if not self.finite("constraint", values, "the jacobian of `constraint`"):
+            return False
+        m, ok = self.plant.m, True
+        for i in range(m):
+            if all(np.max(np.abs(jac[i]), initial=0.0) <= 1e-12 for jac in values):
+                self.report("constraint", [i],
+                            f"`constraint` row {i} does not depend on the coordinates: its gradient is zero at "
+                            "every sample point; every constraint must involve at least one coordinate")
+                ok = False
+        if not ok:
+            return False
+        for q, jac in zip(self.samples, values):
+            sv = np.linalg.svd(jac, compute_uv=False)
+            rank = int(np.sum(sv >= 1e-9 * sv[0]))
+            if rank < m:
+                self.report("constraint", None,
+                            f"`constraint` rows are not independent: the jacobian of the constraint has rank "
+                            f"{rank} < {m} at {self.where(q)}; every row must add an independent "
+                            "restriction (remove or combine dependent rows)")
+                return False
+        return True
+
+    def check_tangent(self, constraint_ok):
+        """The tangent has n - m rows and D = dX/dq is invertible (T of eq. 8-12 exists).
+
+        D is only checked when the constraint passed: dependent constraint rows make D
+        singular whatever the tangent.
+        """
+        free = self.plant.n - self.plant.m
+        if self.plant.X2 is None or free < 0:
+            return
+        if self.plant.X2.size1() != free:
+            self.report("tangent", None,
+                        f"`tangent` has {self.plant.X2.size1()} entries but needs n - m = {free}, one per "
+                        "free coordinate")
+            return
+        if not constraint_ok:
+            return
+        values = self.evaluate(self.plant.D)
+        if not self.finite("tangent", values, "the jacobian of `tangent`"):
+            return
+        for q, d in zip(self.samples, values):
+            sv = np.linalg.svd(d, compute_uv=False)
+            if sv[-1] < 1e-9 * sv[0]:
+                self.report("tangent", None,
+                            "`tangent` does not complete the constraint to a coordinate change: \u2202X/\u2202q of "
+                            f"X = [constraint; tangent] is singular at {self.where(q)}; choose free coordinates x2 "
+                            "that the constraint leaves free (for the paper's plant, `tangent: [q2]`)")
+                return
+
+
+def respond(request):
+    """The response to one request (docs/BRIDGE.md, section Response)."""
+    if not isinstance(request, dict):
+        raise BridgeError("the request must be a JSON object")
+    plant = Plant(request)
+    wanted = resolve(request, plant)
+    diagnostics = Diagnostics(plant).run()
+    functions = [] if diagnostics else [export(build(plant, name, groups), groups) for name, groups in wanted]
+    return {"casadi": ca.__version__, "diagnostics": diagnostics, "functions": functions}
+
+
+def main():
+    """Read the request from stdin, write the response to stdout."""
+    sys.setrecursionlimit(RECURSION_LIMIT)
+    try:
+        request = json.load(sys.stdin)
+    except json.JSONDecodeError as exc:
+        sys.exit(f"vsc_bridge: the request is not valid JSON: {exc}")
+    try:
+        response = respond(request)
+    except BridgeError as exc:
+        sys.exit(f"vsc_bridge: {exc}")
+    sys.stdout.write(json.dumps(response, separators=(",", ":")) + "\n")
+
+
+if __name__ == "__main__":
+    main()

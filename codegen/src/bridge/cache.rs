@@ -1,0 +1,46 @@
+//! The derivation cache: one file per request, named by a content hash of everything
+//! that determines the answer.
+
+use std::fs;
+use std::path::Path;
+
+use sha2::{Digest, Sha256};
+
+use super::{BridgeError, CASADI_VERSION, SCRIPT};
+
+/// The cache key of a request: SHA-256 of (request, script, CasADi version, vsc-codegen
+/// version), in hex.
+pub fn key(request: &str) -> String {
+    let mut hasher = Sha256::new();
+    for part in [request, SCRIPT, CASADI_VERSION, env!("CARGO_PKG_VERSION")] {
+        hasher.update((part.len() as u64).to_le_bytes());
+        hasher.update(part.as_bytes());
+    }
+    hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The cached response for `key`, if there is one.
+pub fn load(cache_dir: &Path, key: &str) -> Option<String> {
+    fs::read_to_string(cache_dir.join("derivations").join(format!("{key}.json"))).ok()
+}
+
+/// Stores `response` under `key`, atomically (write a temporary file, then rename), so
+/// that parallel builds never read half a file.
+pub fn store(cache_dir: &Path, key: &str, response: &str) -> Result<(), BridgeError> {
+    let dir = cache_dir.join("derivations");
+    let io = |action: String| {
+        move |e: std::io::Error| BridgeError::Io {
+            action,
+            error: e.to_string(),
+        }
+    };
+    fs::create_dir_all(&dir).map_err(io(format!("create {}", dir.display())))?;
+    let temporary = dir.join(format!("{key}.{}.tmp", std::process::id()));
+    fs::write(&temporary, response).map_err(io(format!("write {}", temporary.display())))?;
+    let target = dir.join(format!("{key}.json"));
+    fs::rename(&temporary, &target).map_err(io(format!("write {}", target.display())))
+}

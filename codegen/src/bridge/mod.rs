@@ -1,0 +1,159 @@
+//! The bridge to CasADi: a JSON request to a Python script, instruction tapes back,
+//! cached by content hash so that Python runs once per declaration.
+
+mod cache;
+mod python;
+mod request;
+mod settings;
+
+use std::fmt;
+
+pub use request::request;
+pub use settings::Settings;
+
+use crate::tape::Response;
+
+/// The CasADi version the bridge script requires; part of every cache key.
+pub const CASADI_VERSION: &str = "3.8.2";
+
+/// The bridge script, shipped inside this crate.
+pub const SCRIPT: &str = include_str!("../../python/vsc_bridge.py");
+
+/// Why the derivation could not be obtained. Each message says what happened and how
+/// to fix it.
+#[derive(Debug)]
+pub enum BridgeError {
+    /// The interpreter could not be started.
+    NoInterpreter {
+        /// How it was chosen, e.g. "`VSC_PYTHON=/usr/bin/python9`" or "`python3`".
+        chosen: String,
+        /// The operating system's error.
+        error: String,
+    },
+    /// CasADi is missing and `VSC_OFFLINE=1` forbids installing it.
+    Offline {
+        /// The interpreter that lacks CasADi.
+        chosen: String,
+        /// What it said.
+        detail: String,
+    },
+    /// Creating the private environment or installing CasADi into it failed.
+    InstallFailed {
+        /// The command that failed.
+        command: String,
+        /// The tail of its output.
+        stderr_tail: String,
+    },
+    /// CasADi was installed but still cannot be imported.
+    ImportFailed {
+        /// The interpreter.
+        python: String,
+        /// The tail of its stderr.
+        stderr_tail: String,
+    },
+    /// The bridge script failed.
+    ScriptFailed {
+        /// The interpreter.
+        python: String,
+        /// Its exit status.
+        status: String,
+        /// The tail of its stderr.
+        stderr_tail: String,
+    },
+    /// A command took longer than allowed.
+    Timeout {
+        /// The command.
+        command: String,
+        /// The limit, in seconds.
+        seconds: u64,
+    },
+    /// The script's answer is not valid protocol JSON.
+    BadResponse(String),
+    /// Reading or writing vsc's cache directory failed.
+    Io {
+        /// What was being done.
+        action: String,
+        /// The operating system's error.
+        error: String,
+    },
+}
+
+impl fmt::Display for BridgeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BridgeError::NoInterpreter { chosen, error } => write!(
+                f,
+                "vsc needs Python 3 at build time, but {chosen} could not be started ({error}); set VSC_PYTHON to a Python 3 interpreter, e.g. `VSC_PYTHON=/usr/bin/python3 cargo build`"
+            ),
+            BridgeError::Offline { chosen, detail } => write!(
+                f,
+                "CasADi {CASADI_VERSION} is not available to {chosen} ({detail}) and VSC_OFFLINE=1 forbids installing it; run `{chosen_cmd} -m pip install casadi=={CASADI_VERSION}`, or point VSC_PYTHON at an interpreter that has it, or unset VSC_OFFLINE to let vsc install it into a private environment",
+                chosen_cmd = chosen.trim_matches('`').trim_start_matches("VSC_PYTHON=")
+            ),
+            BridgeError::InstallFailed {
+                command,
+                stderr_tail,
+            } => write!(
+                f,
+                "vsc could not install CasADi {CASADI_VERSION}: `{command}` failed:\n{stderr_tail}\ncheck that the package index is reachable, or install it yourself (`pip install casadi=={CASADI_VERSION}`) and set VSC_PYTHON to that interpreter"
+            ),
+            BridgeError::ImportFailed {
+                python,
+                stderr_tail,
+            } => write!(
+                f,
+                "CasADi is installed for `{python}` but cannot be imported:\n{stderr_tail}\nreinstall it (`{python} -m pip install --force-reinstall casadi=={CASADI_VERSION}`), or delete vsc's private environment (the `venv` folder beside the cache) to have it recreated"
+            ),
+            BridgeError::ScriptFailed {
+                python,
+                status,
+                stderr_tail,
+            } => write!(
+                f,
+                "the CasADi bridge script failed under `{python}` ({status}):\n{stderr_tail}\nthis is a bug in vsc unless the message above says otherwise; please report it with the declaration"
+            ),
+            BridgeError::Timeout { command, seconds } => write!(
+                f,
+                "`{command}` did not finish within {seconds} s; raise the limit with VSC_TIMEOUT=<seconds>"
+            ),
+            BridgeError::BadResponse(detail) => write!(
+                f,
+                "the CasADi bridge answered with something vsc cannot read ({detail}); this is a bug in vsc, please report it"
+            ),
+            BridgeError::Io { action, error } => write!(
+                f,
+                "vsc could not {action} ({error}); set VSC_CACHE_DIR to a writable directory"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for BridgeError {}
+
+/// Derives what `request` asks for: from the cache if this exact request was derived
+/// before, otherwise by running the bridge script (provisioning CasADi if needed).
+///
+/// # Errors
+///
+/// Every way running Python can fail, each as a [`BridgeError`] that says how to fix it.
+pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Response, BridgeError> {
+    let text = request.to_string();
+    let key = cache::key(&text);
+    if let Some(response) = settings
+        .use_cache
+        .then(|| cache::load(&settings.cache_dir, &key))
+        .flatten()
+    {
+        return parse(&response);
+    }
+    let response = python::run_bridge(&text, settings)?;
+    let parsed = parse(&response)?;
+    if settings.use_cache {
+        cache::store(&settings.cache_dir, &key, &response)?;
+    }
+    Ok(parsed)
+}
+
+fn parse(text: &str) -> Result<Response, BridgeError> {
+    serde_json::from_str(text).map_err(|e| BridgeError::BadResponse(e.to_string()))
+}

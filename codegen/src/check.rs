@@ -1,0 +1,234 @@
+//! Checks of a [`PlantSpec`] that need no mathematics: sizes, names, and which
+//! variables each field may use. Every problem is reported at its span.
+//!
+//! The checks that need the model evaluated (symmetry, definiteness, rank) run in the
+//! CasADi bridge and come back as [`crate::tape::Diagnostic`]s.
+
+use std::collections::BTreeMap;
+
+use proc_macro2::{Ident, TokenStream};
+use syn::Error;
+
+use crate::emit::RESERVED_PREFIXES;
+use crate::spec::{Entry, FieldName, PlantSpec};
+
+/// What a declared name stands for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Coordinate,
+    Velocity,
+    Parameter,
+}
+
+impl Kind {
+    fn describe(self) -> &'static str {
+        match self {
+            Kind::Coordinate => "a coordinate",
+            Kind::Velocity => "a velocity",
+            Kind::Parameter => "a parameter",
+        }
+    }
+}
+
+/// Reports every problem of `spec`, or nothing.
+pub fn check(spec: &PlantSpec) -> Result<(), Error> {
+    let mut errors = Errors::default();
+    let names = declared_names(spec, &mut errors);
+    check_sizes(spec, &mut errors);
+    for field in [
+        FieldName::Inertia,
+        FieldName::Bias,
+        FieldName::Constraint,
+        FieldName::Tangent,
+    ] {
+        // Only the bias F(q, q') may depend on velocities: M(q), φ(q) and X2(q) are
+        // functions of position (φ is a holonomic constraint, eq. 2).
+        let allows_velocities = field == FieldName::Bias;
+        for entry in spec.entries(field) {
+            check_names(entry, field, allows_velocities, &names, spec, &mut errors);
+        }
+    }
+    errors.finish()
+}
+
+#[derive(Default)]
+struct Errors(Option<Error>);
+
+impl Errors {
+    fn push(&mut self, error: Error) {
+        match &mut self.0 {
+            Some(first) => first.combine(error),
+            None => self.0 = Some(error),
+        }
+    }
+
+    fn at(&mut self, origin: &TokenStream, message: String) {
+        self.push(Error::new_spanned(origin, message));
+    }
+
+    fn finish(self) -> Result<(), Error> {
+        self.0.map_or(Ok(()), Err)
+    }
+}
+
+fn declared_names(spec: &PlantSpec, errors: &mut Errors) -> BTreeMap<String, Kind> {
+    let mut names = BTreeMap::new();
+    let declared = spec
+        .coordinates
+        .value
+        .iter()
+        .map(|n| (n, Kind::Coordinate))
+        .chain(spec.velocities.value.iter().map(|n| (n, Kind::Velocity)))
+        .chain(
+            spec.parameters
+                .value
+                .iter()
+                .map(|p| (&p.name, Kind::Parameter)),
+        );
+    for (name, kind) in declared {
+        let text = name.to_string();
+        if let Some(previous) = names.get(&text) {
+            errors.push(Error::new(
+                name.span(),
+                format!(
+                    "duplicate name `{text}`: already declared as {}; every coordinate, velocity and parameter needs its own name",
+                    Kind::describe(*previous)
+                ),
+            ));
+            continue;
+        }
+        if let Some(prefix) = reserved(&text) {
+            errors.push(Error::new(
+                name.span(),
+                format!(
+                    "the name `{text}` is reserved for generated code (`{prefix}` followed by digits); rename it"
+                ),
+            ));
+        }
+        names.insert(text, kind);
+    }
+    names
+}
+
+/// The reserved prefix `name` uses, if it is a generated name like `w12` or `u1`.
+fn reserved(name: &str) -> Option<&'static str> {
+    RESERVED_PREFIXES.iter().copied().find(|prefix| {
+        name.strip_prefix(prefix)
+            .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
+    })
+}
+
+fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
+    let n = spec.n();
+    let m = spec.m();
+    if n == 0 {
+        errors.at(
+            &spec.coordinates.origin,
+            "`coordinates` is empty; declare at least two coordinates, like `[q1, q2]`".into(),
+        );
+    }
+    if spec.velocities.value.len() != n {
+        errors.at(
+            &spec.velocities.origin,
+            format!(
+                "`velocities` has {} names for {n} coordinates; declare one velocity per coordinate, in the same order",
+                spec.velocities.value.len()
+            ),
+        );
+    }
+    let rows = &spec.inertia.value;
+    if rows.len() != n || rows.iter().any(|row| row.len() != n) {
+        let found = rows
+            .iter()
+            .map(|row| row.len().to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        errors.at(
+            &spec.inertia.origin,
+            format!(
+                "`inertia` must be a {n} x {n} matrix (one row of {n} entries per coordinate), found {} rows with {found} entries",
+                rows.len()
+            ),
+        );
+    }
+    if spec.bias.value.len() != n {
+        errors.at(
+            &spec.bias.origin,
+            format!(
+                "`bias` has {} entries for {n} coordinates; F(q, q') needs one entry per coordinate",
+                spec.bias.value.len()
+            ),
+        );
+    }
+    if m == 0 {
+        errors.at(
+            &spec.constraint.origin,
+            "`constraint` is empty; a constrained plant needs at least one constraint φ(q) = 0"
+                .into(),
+        );
+    } else if m >= n {
+        errors.at(
+            &spec.constraint.origin,
+            format!(
+                "`constraint` has {m} entries for {n} coordinates; there must be fewer constraints than coordinates, or no motion is left to control"
+            ),
+        );
+    }
+    if let Some(tangent) = &spec.tangent
+        && m < n
+        && tangent.value.len() != n - m
+    {
+        errors.at(
+            &tangent.origin,
+            format!(
+                "`tangent` has {} entries; with {n} coordinates and {m} constraints it needs exactly {} free coordinates x2",
+                tangent.value.len(),
+                n - m
+            ),
+        );
+    }
+}
+
+fn check_names(
+    entry: &Entry,
+    field: FieldName,
+    allows_velocities: bool,
+    names: &BTreeMap<String, Kind>,
+    spec: &PlantSpec,
+    errors: &mut Errors,
+) {
+    entry.expr.for_each_name(&mut |name: &Ident| {
+        let text = name.to_string();
+        match names.get(&text) {
+            None => errors.push(Error::new(
+                name.span(),
+                format!(
+                    "unknown name `{text}` in `{}`; {}",
+                    field.as_str(),
+                    declared_list(spec)
+                ),
+            )),
+            Some(Kind::Velocity) if !allows_velocities => errors.push(Error::new(
+                name.span(),
+                format!(
+                    "`{}` may not depend on the velocity `{text}`: it is a function of the coordinates q only; velocity terms belong in `bias`",
+                    field.as_str()
+                ),
+            )),
+            Some(_) => {}
+        }
+    });
+}
+
+fn declared_list(spec: &PlantSpec) -> String {
+    let join = |names: &mut dyn Iterator<Item = String>| names.collect::<Vec<_>>().join(", ");
+    let coordinates = join(&mut spec.coordinates.value.iter().map(Ident::to_string));
+    let velocities = join(&mut spec.velocities.value.iter().map(Ident::to_string));
+    let parameters = join(&mut spec.parameters.value.iter().map(|p| p.name.to_string()));
+    let parameters = if parameters.is_empty() {
+        "no parameters".to_string()
+    } else {
+        format!("parameters {parameters}")
+    };
+    format!("declared are coordinates {coordinates}, velocities {velocities}, {parameters}")
+}

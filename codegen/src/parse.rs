@@ -1,0 +1,492 @@
+//! Parsing a `plant!` declaration into a [`PlantSpec`].
+//!
+//! Parsing checks syntax only (which fields exist, which expression forms are
+//! allowed); sizes and names are checked afterwards by [`crate::check`].
+
+use proc_macro2::{Ident, TokenStream};
+use quote::ToTokens;
+use syn::parse::{Parse, ParseStream};
+use syn::punctuated::Punctuated;
+use syn::{Error, Token, braced, bracketed};
+
+use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Function, Parameter, PlantSpec};
+
+/// The functions a declaration may call, for error messages.
+const SUPPORTED: &str =
+    "+ - * /, unary -, .powi(n), .powf(e), .sqrt(), .sin(), .cos(), .tan(), .exp(), .ln(), .abs()";
+
+impl Parse for PlantSpec {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(syn::Attribute::parse_outer)?;
+        let docs = doc_lines(&attrs)?;
+        let vis: syn::Visibility = input.parse()?;
+        input.parse::<Token![struct]>()?;
+        let name: Ident = input.parse()?;
+        let body;
+        braced!(body in input);
+        let mut fields = RawFields::default();
+        let mut errors: Option<Error> = None;
+        while !body.is_empty() {
+            let key: Ident = body.parse()?;
+            body.parse::<Token![:]>()?;
+            let Some(field) = FieldName::from_name(&key.to_string()) else {
+                // Skip the value so every unknown field is reported, not just the first.
+                let _: TokenStream = parse_until_comma(&body)?;
+                push(
+                    &mut errors,
+                    Error::new(
+                        key.span(),
+                        format!(
+                            "unknown field `{key}`; expected one of coordinates, velocities, parameters, inertia, bias, constraint, tangent"
+                        ),
+                    ),
+                );
+                eat_comma(&body)?;
+                continue;
+            };
+            if fields.has(field) {
+                push(
+                    &mut errors,
+                    Error::new(
+                        key.span(),
+                        format!("field `{key}` is given twice; keep one"),
+                    ),
+                );
+            }
+            if let Err(error) = fields.parse_value(field, &body) {
+                push(&mut errors, error);
+                let _: TokenStream = parse_until_comma(&body)?;
+            }
+            eat_comma(&body)?;
+        }
+        if let Some(error) = errors {
+            return Err(error);
+        }
+        fields.finish(docs, vis, name)
+    }
+}
+
+/// Field values as parsed, before the required ones are known to be present.
+#[derive(Default)]
+struct RawFields {
+    coordinates: Option<Field<Vec<Ident>>>,
+    velocities: Option<Field<Vec<Ident>>>,
+    parameters: Option<Field<Vec<Parameter>>>,
+    inertia: Option<Field<Vec<Vec<Entry>>>>,
+    bias: Option<Field<Vec<Entry>>>,
+    constraint: Option<Field<Vec<Entry>>>,
+    tangent: Option<Field<Vec<Entry>>>,
+}
+
+impl RawFields {
+    fn has(&self, field: FieldName) -> bool {
+        match field {
+            FieldName::Coordinates => self.coordinates.is_some(),
+            FieldName::Velocities => self.velocities.is_some(),
+            FieldName::Parameters => self.parameters.is_some(),
+            FieldName::Inertia => self.inertia.is_some(),
+            FieldName::Bias => self.bias.is_some(),
+            FieldName::Constraint => self.constraint.is_some(),
+            FieldName::Tangent => self.tangent.is_some(),
+        }
+    }
+
+    fn parse_value(&mut self, field: FieldName, input: ParseStream) -> syn::Result<()> {
+        let origin = input.fork().parse::<ValueTokens>()?.0;
+        match field {
+            FieldName::Coordinates => self.coordinates = Some(field_of(names(input)?, origin)),
+            FieldName::Velocities => self.velocities = Some(field_of(names(input)?, origin)),
+            FieldName::Parameters => self.parameters = Some(field_of(parameters(input)?, origin)),
+            FieldName::Inertia => self.inertia = Some(field_of(matrix(input, field)?, origin)),
+            FieldName::Bias => self.bias = Some(field_of(vector(input, field)?, origin)),
+            FieldName::Constraint => {
+                self.constraint = Some(field_of(vector(input, field)?, origin))
+            }
+            FieldName::Tangent => self.tangent = Some(field_of(vector(input, field)?, origin)),
+        }
+        Ok(())
+    }
+
+    fn finish(
+        self,
+        docs: Vec<String>,
+        vis: syn::Visibility,
+        name: Ident,
+    ) -> syn::Result<PlantSpec> {
+        let missing = |field: &str| {
+            Error::new(
+                name.span(),
+                format!("missing field `{field}` in the declaration of `{name}`"),
+            )
+        };
+        let mut errors = None;
+        let mut require = |present: bool, field: &str| {
+            if !present {
+                push(&mut errors, missing(field));
+            }
+        };
+        require(self.coordinates.is_some(), "coordinates");
+        require(self.velocities.is_some(), "velocities");
+        require(self.inertia.is_some(), "inertia");
+        require(self.bias.is_some(), "bias");
+        require(self.constraint.is_some(), "constraint");
+        if let Some(error) = errors {
+            return Err(error);
+        }
+        let (Some(coordinates), Some(velocities), Some(inertia), Some(bias), Some(constraint)) = (
+            self.coordinates,
+            self.velocities,
+            self.inertia,
+            self.bias,
+            self.constraint,
+        ) else {
+            return Err(missing("coordinates"));
+        };
+        Ok(PlantSpec {
+            docs,
+            vis,
+            name,
+            coordinates,
+            velocities,
+            parameters: self
+                .parameters
+                .unwrap_or_else(|| Field::synthetic(Vec::new())),
+            inertia,
+            bias,
+            constraint,
+            tangent: self.tangent,
+        })
+    }
+}
+
+fn field_of<T>(value: T, origin: TokenStream) -> Field<T> {
+    Field { value, origin }
+}
+
+fn push(errors: &mut Option<Error>, error: Error) {
+    match errors {
+        Some(first) => first.combine(error),
+        None => *errors = Some(error),
+    }
+}
+
+/// The tokens of one field value: everything up to the next top-level comma.
+struct ValueTokens(TokenStream);
+
+impl Parse for ValueTokens {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        parse_until_comma(input).map(ValueTokens)
+    }
+}
+
+fn parse_until_comma(input: ParseStream) -> syn::Result<TokenStream> {
+    let mut tokens = TokenStream::new();
+    while !input.is_empty() && !input.peek(Token![,]) {
+        let tt: proc_macro2::TokenTree = input.parse()?;
+        tokens.extend([tt]);
+    }
+    Ok(tokens)
+}
+
+fn eat_comma(input: ParseStream) -> syn::Result<()> {
+    if !input.is_empty() {
+        input.parse::<Token![,]>()?;
+    }
+    Ok(())
+}
+
+fn doc_lines(attrs: &[syn::Attribute]) -> syn::Result<Vec<String>> {
+    let mut lines = Vec::new();
+    for attr in attrs {
+        let syn::Meta::NameValue(meta) = &attr.meta else {
+            return Err(not_doc(attr));
+        };
+        if !meta.path.is_ident("doc") {
+            return Err(not_doc(attr));
+        }
+        match &meta.value {
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(text),
+                ..
+            }) => lines.push(text.value()),
+            _ => return Err(not_doc(attr)),
+        }
+    }
+    Ok(lines)
+}
+
+fn not_doc(attr: &syn::Attribute) -> Error {
+    Error::new_spanned(
+        attr,
+        "only doc comments are allowed on a plant declaration; the generated struct derives Clone, Copy, Debug and PartialEq itself",
+    )
+}
+
+/// `[a, b, c]`
+fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
+    let content;
+    bracketed!(content in input);
+    let list = Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+    Ok(list.into_iter().collect())
+}
+
+/// `{ alpha: 1.0, beta: -2 }`
+fn parameters(input: ParseStream) -> syn::Result<Vec<Parameter>> {
+    let content;
+    braced!(content in input);
+    let list = Punctuated::<ParameterDecl, Token![,]>::parse_terminated(&content)?;
+    Ok(list.into_iter().map(|p| p.0).collect())
+}
+
+struct ParameterDecl(Parameter);
+
+impl Parse for ParameterDecl {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let name: Ident = input.parse()?;
+        input.parse::<Token![:]>()?;
+        let value: syn::Expr = input.parse()?;
+        let nominal = match number(&value) {
+            Some(v) if v.is_finite() => v,
+            _ => {
+                return Err(Error::new_spanned(
+                    &value,
+                    format!(
+                        "the nominal value of parameter `{name}` must be a number literal, like `{name}: 1.0`"
+                    ),
+                ));
+            }
+        };
+        Ok(ParameterDecl(Parameter { name, nominal }))
+    }
+}
+
+/// A number literal, possibly negated.
+fn number(expr: &syn::Expr) -> Option<f64> {
+    match expr {
+        syn::Expr::Lit(syn::ExprLit { lit, .. }) => literal_value(lit),
+        syn::Expr::Unary(syn::ExprUnary {
+            op: syn::UnOp::Neg(_),
+            expr,
+            ..
+        }) => number(expr).map(|v| -v),
+        _ => None,
+    }
+}
+
+fn literal_value(lit: &syn::Lit) -> Option<f64> {
+    match lit {
+        syn::Lit::Float(f) if matches!(f.suffix(), "" | "f64") => f.base10_parse().ok(),
+        syn::Lit::Int(i) if matches!(i.suffix(), "" | "f64") => i.base10_parse::<f64>().ok(),
+        _ => None,
+    }
+}
+
+/// `[[a, b], [c, d]]`
+fn matrix(input: ParseStream, field: FieldName) -> syn::Result<Vec<Vec<Entry>>> {
+    let content;
+    bracketed!(content in input);
+    let mut rows = Vec::new();
+    let mut errors = None;
+    while !content.is_empty() {
+        if !content.peek(syn::token::Bracket) {
+            let stray: TokenStream = parse_until_comma(&content)?;
+            push(
+                &mut errors,
+                Error::new_spanned(
+                    stray,
+                    format!(
+                        "`{}` must be a matrix written row by row, like `[[a, b], [c, d]]`",
+                        field.as_str()
+                    ),
+                ),
+            );
+        } else {
+            match vector(&content, field) {
+                Ok(row) => rows.push(row),
+                Err(error) => push(&mut errors, error),
+            }
+        }
+        eat_comma(&content)?;
+    }
+    match errors {
+        Some(error) => Err(error),
+        None => Ok(rows),
+    }
+}
+
+/// `[a, b]`
+fn vector(input: ParseStream, field: FieldName) -> syn::Result<Vec<Entry>> {
+    let content;
+    bracketed!(content in input);
+    let list = Punctuated::<syn::Expr, Token![,]>::parse_terminated(&content)?;
+    let mut entries = Vec::new();
+    let mut errors = None;
+    for expr in list {
+        match lower(&expr, field) {
+            Ok(lowered) => entries.push(Entry {
+                expr: lowered,
+                origin: expr.to_token_stream(),
+            }),
+            Err(error) => push(&mut errors, error),
+        }
+    }
+    match errors {
+        Some(error) => Err(error),
+        None => Ok(entries),
+    }
+}
+
+/// Turns a Rust expression into the declaration language, rejecting everything else
+/// at its span.
+fn lower(expr: &syn::Expr, field: FieldName) -> syn::Result<Expr> {
+    let label = field.as_str();
+    match expr {
+        syn::Expr::Lit(syn::ExprLit { lit, .. }) => match literal_value(lit) {
+            Some(v) if v.is_finite() => Ok(Expr::Literal(v)),
+            _ => Err(Error::new_spanned(
+                lit,
+                format!(
+                    "unsupported literal in `{label}`: only finite number literals (like `2.0`) are allowed"
+                ),
+            )),
+        },
+        syn::Expr::Path(path) if path.qself.is_none() => match path.path.get_ident() {
+            Some(name) => Ok(Expr::Name(name.clone())),
+            None => Err(Error::new_spanned(
+                path,
+                format!(
+                    "unsupported path in `{label}`: use a declared coordinate, velocity or parameter name"
+                ),
+            )),
+        },
+        syn::Expr::Paren(paren) => lower(&paren.expr, field),
+        syn::Expr::Group(group) => lower(&group.expr, field),
+        syn::Expr::Unary(syn::ExprUnary {
+            op: syn::UnOp::Neg(_),
+            expr: inner,
+            ..
+        }) => Ok(Expr::Neg(Box::new(lower(inner, field)?))),
+        syn::Expr::Binary(binary) => {
+            let op = match binary.op {
+                syn::BinOp::Add(_) => BinaryOp::Add,
+                syn::BinOp::Sub(_) => BinaryOp::Sub,
+                syn::BinOp::Mul(_) => BinaryOp::Mul,
+                syn::BinOp::Div(_) => BinaryOp::Div,
+                _ => {
+                    return Err(Error::new_spanned(
+                        binary.op,
+                        format!("unsupported operator in `{label}`; allowed: {SUPPORTED}"),
+                    ));
+                }
+            };
+            let left = lower(&binary.left, field)?;
+            let right = lower(&binary.right, field)?;
+            Ok(Expr::Binary(op, Box::new(left), Box::new(right)))
+        }
+        syn::Expr::MethodCall(call) => {
+            let receiver = lower(&call.receiver, field)?;
+            let args: Vec<&syn::Expr> = call.args.iter().collect();
+            apply(&call.method, receiver, &args, field, expr)
+        }
+        syn::Expr::Call(call) => {
+            let syn::Expr::Path(path) = &*call.func else {
+                return Err(unsupported(expr, label, "this call"));
+            };
+            let Some(function) = path.path.get_ident() else {
+                return Err(unknown_function(&path.path, label));
+            };
+            let Some((first, rest)) = call
+                .args
+                .iter()
+                .collect::<Vec<_>>()
+                .split_first()
+                .map(|(f, r)| (*f, r.to_vec()))
+            else {
+                return Err(Error::new_spanned(
+                    expr,
+                    format!("`{function}` needs an argument in `{label}`"),
+                ));
+            };
+            let receiver = lower(first, field)?;
+            apply(function, receiver, &rest, field, expr)
+        }
+        syn::Expr::If(_) => Err(unsupported(expr, label, "`if` expressions")),
+        syn::Expr::Match(_) => Err(unsupported(expr, label, "`match` expressions")),
+        syn::Expr::Closure(_) => Err(unsupported(expr, label, "closures")),
+        syn::Expr::Block(_) | syn::Expr::Unsafe(_) => Err(unsupported(expr, label, "blocks")),
+        syn::Expr::Index(_) => Err(unsupported(expr, label, "indexing")),
+        syn::Expr::Macro(_) => Err(unsupported(expr, label, "macro calls")),
+        _ => Err(unsupported(expr, label, "this syntax")),
+    }
+}
+
+fn unsupported(expr: &syn::Expr, field: &str, what: &str) -> Error {
+    Error::new_spanned(
+        expr,
+        format!(
+            "unsupported syntax in `{field}`: {what} cannot be used (the model must be one smooth expression, emitted as branch-free code); allowed: {SUPPORTED}"
+        ),
+    )
+}
+
+fn unknown_function(name: &impl ToTokens, field: &str) -> Error {
+    Error::new_spanned(
+        name,
+        format!(
+            "unknown method `{}` in `{field}`; supported: powi, powf, sqrt, sin, cos, tan, exp, ln, abs",
+            name.to_token_stream()
+        ),
+    )
+}
+
+/// `receiver.method(args)` or `method(receiver, args)`.
+fn apply(
+    method: &Ident,
+    receiver: Expr,
+    args: &[&syn::Expr],
+    field: FieldName,
+    whole: &syn::Expr,
+) -> syn::Result<Expr> {
+    let label = field.as_str();
+    let name = method.to_string();
+    let arity = |expected: usize| {
+        if args.len() == expected {
+            Ok(())
+        } else {
+            Err(Error::new_spanned(
+                whole,
+                format!(
+                    "`{name}` takes {expected} argument{} besides its receiver in `{label}`, found {}",
+                    if expected == 1 { "" } else { "s" },
+                    args.len()
+                ),
+            ))
+        }
+    };
+    match name.as_str() {
+        "powi" => {
+            arity(1)?;
+            let exponent = number(args[0])
+                .filter(|v| v.fract() == 0.0 && v.abs() <= f64::from(i32::MAX))
+                .ok_or_else(|| {
+                    Error::new_spanned(
+                        args[0],
+                        format!("the exponent of `powi` in `{label}` must be an integer literal, like `.powi(2)`; use `.powf(e)` for other exponents"),
+                    )
+                })?;
+            Ok(Expr::Powi(Box::new(receiver), exponent as i32))
+        }
+        "powf" => {
+            arity(1)?;
+            let exponent = lower(args[0], field)?;
+            Ok(Expr::Powf(Box::new(receiver), Box::new(exponent)))
+        }
+        _ => match Function::from_name(&name) {
+            Some(function) => {
+                arity(0)?;
+                Ok(Expr::Call(function, Box::new(receiver)))
+            }
+            None => Err(unknown_function(method, label)),
+        },
+    }
+}

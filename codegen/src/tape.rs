@@ -1,0 +1,473 @@
+//! CasADi's answer: per function, its algorithm as an instruction tape, decoded here
+//! into a straight-line [`Program`] of single assignments.
+
+use serde::Deserialize;
+
+/// The bridge script's response (docs/BRIDGE.md).
+#[derive(Clone, Debug, Deserialize)]
+pub struct Response {
+    /// The CasADi version that derived it.
+    pub casadi: String,
+    /// Problems the model checks found.
+    pub diagnostics: Vec<Diagnostic>,
+    /// One tape per requested function, in request order.
+    pub functions: Vec<Tape>,
+}
+
+/// A model check that failed at the sample points.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Diagnostic {
+    /// `inertia`, `constraint` or `tangent`.
+    pub field: String,
+    /// The entry at fault (`[i]` or `[i, j]`), if one is.
+    pub entry: Option<Vec<usize>>,
+    /// What is wrong and how to fix it.
+    pub message: String,
+}
+
+/// A CasADi function's algorithm, as `instruction_id/input/output/constant` give it.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Tape {
+    /// The function's name.
+    pub name: String,
+    /// Its inputs.
+    pub inputs: Vec<TapeInput>,
+    /// Its outputs with their sparsity.
+    pub outputs: Vec<TapeOutput>,
+    /// The instructions, `[op, input, output, constant bits]`.
+    pub instructions: Vec<Instruction>,
+}
+
+/// One instruction: CasADi's operation name, `instruction_input`,
+/// `instruction_output`, and for `OP_CONST` the constant's IEEE-754 bits.
+pub type Instruction = (String, Vec<usize>, Vec<usize>, Option<u64>);
+
+/// An input of a tape.
+#[derive(Clone, Debug, Deserialize)]
+pub struct TapeInput {
+    /// The input group (`q`, `qd`, `u`, `p`).
+    pub group: String,
+    /// Its number of entries.
+    pub size: usize,
+}
+
+/// An output of a tape.
+#[derive(Clone, Debug, Deserialize)]
+pub struct TapeOutput {
+    /// The output's name.
+    pub name: String,
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    /// Structural nonzeros `[row, col]`, in nonzero order.
+    pub nonzeros: Vec<(usize, usize)>,
+}
+
+/// A value a statement reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Operand {
+    /// Entry `index` of input `input`.
+    Input {
+        /// Position of the input in the function's inputs.
+        input: usize,
+        /// Entry within it.
+        index: usize,
+    },
+    /// A constant.
+    Constant(f64),
+    /// The result of statement `0`.
+    Temp(usize),
+}
+
+/// An operation of the emitted code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Op {
+    /// a + b
+    Add,
+    /// a − b
+    Sub,
+    /// a · b
+    Mul,
+    /// a / b
+    Div,
+    /// −a
+    Neg,
+    /// a · a
+    Square,
+    /// a + a
+    Twice,
+    /// 1 / a
+    Reciprocal,
+    /// a^n for an integer constant n
+    Powi(i32),
+    /// a^b
+    Powf,
+    /// √a
+    Sqrt,
+    /// sin a
+    Sin,
+    /// cos a
+    Cos,
+    /// tan a
+    Tan,
+    /// exp a
+    Exp,
+    /// ln a
+    Ln,
+    /// |a|
+    Abs,
+    /// sign a (0 at 0)
+    Sign,
+    /// |a| with the sign of b
+    Copysign,
+    /// min(a, b)
+    Min,
+    /// max(a, b)
+    Max,
+}
+
+/// One single assignment `temp = op(args)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Statement {
+    /// The operation.
+    pub op: Op,
+    /// Its operands.
+    pub args: Vec<Operand>,
+}
+
+/// A function as straight-line code: statements in order (statement `k` defines
+/// `Temp(k)`), and each output's entries, dense and column-major (`None` is a
+/// structural zero).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    /// The function's name.
+    pub name: String,
+    /// The statements, each used at least once.
+    pub statements: Vec<Statement>,
+    /// Per output: rows, columns and entries.
+    pub outputs: Vec<(usize, usize, Vec<Option<Operand>>)>,
+}
+
+/// Why a tape could not be turned into a program.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TapeError {
+    /// CasADi used an operation the emitter has no Rust for.
+    UnknownOp {
+        /// The function.
+        function: String,
+        /// CasADi's name of the operation.
+        op: String,
+    },
+    /// The tape is not what the protocol promises.
+    Malformed {
+        /// The function.
+        function: String,
+        /// What was wrong.
+        detail: String,
+    },
+}
+
+impl std::fmt::Display for TapeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TapeError::UnknownOp { function, op } => write!(
+                f,
+                "CasADi's algorithm for `{function}` uses the operation {op}, which vsc cannot translate to Rust yet; please report it with the declaration"
+            ),
+            TapeError::Malformed { function, detail } => write!(
+                f,
+                "the CasADi bridge returned a malformed tape for `{function}`: {detail}"
+            ),
+        }
+    }
+}
+
+impl Tape {
+    /// Decodes the tape into a program, dropping statements no output needs.
+    pub fn program(&self) -> Result<Program, TapeError> {
+        let malformed = |detail: String| TapeError::Malformed {
+            function: self.name.clone(),
+            detail,
+        };
+        let mut slots: Vec<Option<Operand>> = Vec::new();
+        let mut statements = Vec::new();
+        let mut outputs: Vec<(usize, usize, Vec<Option<Operand>>)> = self
+            .outputs
+            .iter()
+            .map(|o| (o.rows, o.cols, vec![None; o.rows * o.cols]))
+            .collect();
+        for (k, (name, input, output, constant)) in self.instructions.iter().enumerate() {
+            let read = |slots: &[Option<Operand>], i: usize| -> Result<Operand, TapeError> {
+                slots.get(i).copied().flatten().ok_or_else(|| {
+                    malformed(format!("instruction {k} reads the unset work slot {i}"))
+                })
+            };
+            let target = |output: &[usize]| -> Result<usize, TapeError> {
+                output
+                    .first()
+                    .copied()
+                    .ok_or_else(|| malformed(format!("instruction {k} ({name}) has no output")))
+            };
+            let value = match name.as_str() {
+                "OP_INPUT" => {
+                    let (&[input, index], &[_]) = (input.as_slice(), output.as_slice()) else {
+                        return Err(malformed(format!("OP_INPUT {k} has a bad shape")));
+                    };
+                    if self.inputs.get(input).is_none_or(|i| index >= i.size) {
+                        return Err(malformed(format!("OP_INPUT {k} reads outside the inputs")));
+                    }
+                    Operand::Input { input, index }
+                }
+                "OP_CONST" => {
+                    let bits =
+                        constant.ok_or_else(|| malformed(format!("OP_CONST {k} has no value")))?;
+                    Operand::Constant(f64::from_bits(bits))
+                }
+                "OP_OUTPUT" => {
+                    let (&[slot], &[o, nz]) = (input.as_slice(), output.as_slice()) else {
+                        return Err(malformed(format!("OP_OUTPUT {k} has a bad shape")));
+                    };
+                    let operand = read(&slots, slot)?;
+                    let (Some(spec), Some((_, _, entries))) =
+                        (self.outputs.get(o), outputs.get_mut(o))
+                    else {
+                        return Err(malformed(format!(
+                            "OP_OUTPUT {k} writes output {o}, which does not exist"
+                        )));
+                    };
+                    let Some(&(row, col)) = spec.nonzeros.get(nz) else {
+                        return Err(malformed(format!(
+                            "OP_OUTPUT {k} writes nonzero {nz} outside the sparsity"
+                        )));
+                    };
+                    let Some(entry) = entries.get_mut(col * spec.rows + row) else {
+                        return Err(malformed(format!(
+                            "OP_OUTPUT {k} writes outside output {o}"
+                        )));
+                    };
+                    *entry = Some(operand);
+                    continue;
+                }
+                "OP_ASSIGN" => read(&slots, *input.first().unwrap_or(&usize::MAX))?,
+                op_name => {
+                    let args = input
+                        .iter()
+                        .map(|&i| read(&slots, i))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let statement =
+                        statement(op_name, args).ok_or_else(|| TapeError::UnknownOp {
+                            function: self.name.clone(),
+                            op: op_name.to_string(),
+                        })?;
+                    statements.push(statement);
+                    Operand::Temp(statements.len() - 1)
+                }
+            };
+            let slot = target(output)?;
+            if slots.len() <= slot {
+                slots.resize(slot + 1, None);
+            }
+            slots[slot] = Some(value);
+        }
+        Ok(eliminate_dead(Program {
+            name: self.name.clone(),
+            statements,
+            outputs,
+        }))
+    }
+}
+
+/// The statement for CasADi operation `name` on `args`, or `None` if unknown or of
+/// the wrong arity. Powers with a constant integer exponent become [`Op::Powi`].
+fn statement(name: &str, args: Vec<Operand>) -> Option<Statement> {
+    let (op, arity) = match name {
+        "OP_ADD" => (Op::Add, 2),
+        "OP_SUB" => (Op::Sub, 2),
+        "OP_MUL" => (Op::Mul, 2),
+        "OP_DIV" => (Op::Div, 2),
+        "OP_NEG" => (Op::Neg, 1),
+        "OP_SQ" => (Op::Square, 1),
+        "OP_TWICE" => (Op::Twice, 1),
+        "OP_INV" => (Op::Reciprocal, 1),
+        "OP_SQRT" => (Op::Sqrt, 1),
+        "OP_SIN" => (Op::Sin, 1),
+        "OP_COS" => (Op::Cos, 1),
+        "OP_TAN" => (Op::Tan, 1),
+        "OP_EXP" => (Op::Exp, 1),
+        "OP_LOG" => (Op::Ln, 1),
+        "OP_FABS" => (Op::Abs, 1),
+        "OP_SIGN" => (Op::Sign, 1),
+        "OP_COPYSIGN" => (Op::Copysign, 2),
+        "OP_FMIN" => (Op::Min, 2),
+        "OP_FMAX" => (Op::Max, 2),
+        "OP_POW" | "OP_CONSTPOW" => (Op::Powf, 2),
+        _ => return None,
+    };
+    if args.len() != arity {
+        return None;
+    }
+    if let (Op::Powf, [base, Operand::Constant(e)]) = (op, args.as_slice())
+        && e.fract() == 0.0
+        && e.abs() <= 64.0
+    {
+        return Some(Statement {
+            op: Op::Powi(*e as i32),
+            args: vec![*base],
+        });
+    }
+    Some(Statement { op, args })
+}
+
+/// Drops statements whose results no output needs, renumbering the rest in order.
+fn eliminate_dead(program: Program) -> Program {
+    let mut live = vec![false; program.statements.len()];
+    let mark = |live: &mut Vec<bool>, operand: &Operand| {
+        if let Operand::Temp(t) = operand {
+            live[*t] = true;
+        }
+    };
+    for operand in program.outputs.iter().flat_map(|o| o.2.iter().flatten()) {
+        mark(&mut live, operand);
+    }
+    for k in (0..program.statements.len()).rev() {
+        if live[k] {
+            for operand in &program.statements[k].args {
+                mark(&mut live, operand);
+            }
+        }
+    }
+    let mut renumber = vec![usize::MAX; live.len()];
+    let mut statements = Vec::new();
+    let rename = |renumber: &[usize], operand: &Operand| match operand {
+        Operand::Temp(t) => Operand::Temp(renumber[*t]),
+        other => *other,
+    };
+    for (k, statement) in program.statements.iter().enumerate() {
+        if live[k] {
+            renumber[k] = statements.len();
+            statements.push(Statement {
+                op: statement.op,
+                args: statement
+                    .args
+                    .iter()
+                    .map(|a| rename(&renumber, a))
+                    .collect(),
+            });
+        }
+    }
+    let outputs = program
+        .outputs
+        .iter()
+        .map(|(rows, cols, entries)| {
+            (
+                *rows,
+                *cols,
+                entries
+                    .iter()
+                    .map(|e| e.map(|o| rename(&renumber, &o)))
+                    .collect(),
+            )
+        })
+        .collect();
+    Program {
+        name: program.name,
+        statements,
+        outputs,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    type Row<'a> = (&'a str, Vec<usize>, Vec<usize>, Option<u64>);
+
+    fn tape(instructions: Vec<Row>) -> Tape {
+        Tape {
+            name: "f".into(),
+            inputs: vec![TapeInput {
+                group: "q".into(),
+                size: 2,
+            }],
+            outputs: vec![TapeOutput {
+                name: "y".into(),
+                rows: 2,
+                cols: 1,
+                nonzeros: vec![(1, 0)],
+            }],
+            instructions: instructions
+                .into_iter()
+                .map(|(op, i, o, c)| (op.to_string(), i, o, c))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn decodes_inputs_constants_outputs_and_drops_dead_statements() {
+        let program = tape(vec![
+            ("OP_INPUT", vec![0, 0], vec![0], None),
+            ("OP_INPUT", vec![0, 1], vec![1], None),
+            ("OP_CONST", vec![], vec![2], Some(3.0f64.to_bits())),
+            ("OP_SIN", vec![1], vec![3], None),
+            ("OP_MUL", vec![0, 2], vec![1], None),
+            ("OP_OUTPUT", vec![1], vec![0, 0], None),
+        ])
+        .program()
+        .unwrap();
+        assert_eq!(
+            program.statements,
+            vec![Statement {
+                op: Op::Mul,
+                args: vec![
+                    Operand::Input { input: 0, index: 0 },
+                    Operand::Constant(3.0)
+                ],
+            }]
+        );
+        assert_eq!(
+            program.outputs,
+            vec![(2, 1, vec![None, Some(Operand::Temp(0))])]
+        );
+    }
+
+    #[test]
+    fn integer_constant_powers_become_powi() {
+        let program = tape(vec![
+            ("OP_INPUT", vec![0, 0], vec![0], None),
+            ("OP_CONST", vec![], vec![1], Some(3.0f64.to_bits())),
+            ("OP_CONSTPOW", vec![0, 1], vec![0], None),
+            ("OP_OUTPUT", vec![0], vec![0, 0], None),
+        ])
+        .program()
+        .unwrap();
+        assert_eq!(program.statements[0].op, Op::Powi(3));
+    }
+
+    #[test]
+    fn an_unknown_operation_is_named_in_the_error() {
+        let error = tape(vec![
+            ("OP_INPUT", vec![0, 0], vec![0], None),
+            ("OP_ERFINV", vec![0], vec![0], None),
+            ("OP_OUTPUT", vec![0], vec![0, 0], None),
+        ])
+        .program()
+        .unwrap_err();
+        assert_eq!(
+            error,
+            TapeError::UnknownOp {
+                function: "f".into(),
+                op: "OP_ERFINV".into()
+            }
+        );
+        assert!(error.to_string().contains("OP_ERFINV"));
+    }
+
+    #[test]
+    fn reading_an_unset_slot_is_malformed() {
+        let error = tape(vec![("OP_SIN", vec![4], vec![0], None)])
+            .program()
+            .unwrap_err();
+        assert!(matches!(error, TapeError::Malformed { .. }));
+    }
+}

@@ -1,0 +1,189 @@
+//! The scalar the generated code is generic over.
+
+use core::fmt::Debug;
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A real scalar the generated straight-line code runs on: `f32` or `f64`.
+///
+/// Every operation is branch-free where the hardware allows: [`Real::sign`],
+/// [`Real::abs`], [`Real::min`] and [`Real::max`] are selects, not jumps. With the
+/// `std` feature the transcendental functions call the platform's math library,
+/// otherwise [`libm`].
+pub trait Real:
+    nalgebra::Scalar
+    + Copy
+    + Default
+    + PartialOrd
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The scalar nearest to `x` (exact for `f64`, rounded to nearest for `f32`).
+    fn from_f64(x: f64) -> Self;
+    /// The value as an `f64` (exact for both `f32` and `f64`).
+    fn to_f64(self) -> f64;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Tangent.
+    fn tan(self) -> Self;
+    /// Exponential.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// Integer power.
+    fn powi(self, n: i32) -> Self;
+    /// Real power.
+    fn powf(self, e: Self) -> Self;
+    /// Absolute value (clears the sign bit).
+    fn abs(self) -> Self;
+    /// The sign function of the paper's eq. (17): 1, -1, or 0 at 0 (not `f64::signum`,
+    /// which gives 1 at +0). NaN maps to 0.
+    fn sign(self) -> Self;
+    /// `self` with the sign of `sign`.
+    fn copysign(self, sign: Self) -> Self;
+    /// The smaller of two values; if one is NaN, the other (C's `fmin`).
+    fn min(self, other: Self) -> Self;
+    /// The larger of two values; if one is NaN, the other (C's `fmax`).
+    fn max(self, other: Self) -> Self;
+}
+
+macro_rules! impl_real {
+    ($t:ident, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $exp:ident, $ln:ident, $pow:ident) => {
+        impl Real for $t {
+            #[inline(always)]
+            fn from_f64(x: f64) -> Self {
+                x as $t
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::sqrt(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$sqrt(self);
+            }
+            #[inline(always)]
+            fn sin(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::sin(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$sin(self);
+            }
+            #[inline(always)]
+            fn cos(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::cos(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$cos(self);
+            }
+            #[inline(always)]
+            fn tan(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::tan(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$tan(self);
+            }
+            #[inline(always)]
+            fn exp(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::exp(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$exp(self);
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::ln(self);
+                #[cfg(not(feature = "std"))]
+                return libm::$ln(self);
+            }
+            #[inline(always)]
+            fn powi(self, n: i32) -> Self {
+                #[cfg(feature = "std")]
+                return $t::powi(self, n);
+                #[cfg(not(feature = "std"))]
+                return powi_by_squaring(self, n);
+            }
+            #[inline(always)]
+            fn powf(self, e: Self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::powf(self, e);
+                #[cfg(not(feature = "std"))]
+                return libm::$pow(self, e);
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn sign(self) -> Self {
+                ((self > 0.0) as u8 as $t) - ((self < 0.0) as u8 as $t)
+            }
+            #[inline(always)]
+            fn copysign(self, sign: Self) -> Self {
+                $t::copysign(self, sign)
+            }
+            #[inline(always)]
+            fn min(self, other: Self) -> Self {
+                $t::min(self, other)
+            }
+            #[inline(always)]
+            fn max(self, other: Self) -> Self {
+                $t::max(self, other)
+            }
+        }
+    };
+}
+
+impl_real!(f64, sqrt, sin, cos, tan, exp, log, pow);
+impl_real!(f32, sqrtf, sinf, cosf, tanf, expf, logf, powf);
+
+/// `x^n` by repeated squaring; with a constant `n` (as in generated code) the loop
+/// unrolls to multiplications.
+#[cfg(not(feature = "std"))]
+#[inline(always)]
+fn powi_by_squaring<T: Copy + Mul<Output = T> + Div<Output = T> + From<u8>>(x: T, n: i32) -> T {
+    let mut result = T::from(1u8);
+    let mut base = x;
+    let mut e = n.unsigned_abs();
+    while e > 0 {
+        if e & 1 == 1 {
+            result = result * base;
+        }
+        base = base * base;
+        e >>= 1;
+    }
+    if n < 0 { T::from(1u8) / result } else { result }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn sign_is_zero_at_zero_and_follows_the_sign_elsewhere() {
+        assert_eq!(Real::sign(0.0_f64), 0.0);
+        assert_eq!(Real::sign(-0.0_f64), 0.0);
+        assert_eq!(Real::sign(2.5_f64), 1.0);
+        assert_eq!(Real::sign(-1e-300_f64), -1.0);
+        assert_eq!(Real::sign(f64::NAN), 0.0);
+        assert_eq!(Real::sign(-3.0_f32), -1.0);
+    }
+
+    #[test]
+    fn min_and_max_ignore_nan_like_c() {
+        assert_eq!(Real::min(f64::NAN, 1.0), 1.0);
+        assert_eq!(Real::max(2.0, f64::NAN), 2.0);
+        assert_eq!(Real::min(-1.0_f32, 1.0), -1.0);
+    }
+}
