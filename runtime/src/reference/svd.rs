@@ -55,6 +55,7 @@ impl JacobiSvd {
     }
 
     /// The singular values, in no particular order.
+    #[cfg(test)]
     pub fn singular_values(&self) -> &[f64] {
         &self.sigma
     }
@@ -70,6 +71,7 @@ impl JacobiSvd {
     }
 
     /// `W Vᵀ`, which reproduces the factored matrix.
+    #[cfg(test)]
     pub fn recompose(&self) -> DMatrix<f64> {
         &self.w * self.v.transpose()
     }
