@@ -151,8 +151,8 @@ def ldl_solve(a, b):
 
     Factor a = L D L^T (unit lower triangular L, diagonal D; only the lower triangle
     of a is read), then forward substitution L y = b, scaling z = D^-1 y and back
-    substitution L^T x = z, column by column of b. Used for M (eq. 5-6), for
-    A = J M^-1 J^T (eq. 5) and for J J^T and Y^T Y of K^+ (eq. 32).
+    substitution L^T x = z, column by column of b. Used for M (eq. 5-6) and for
+    A = J M^-1 J^T (eq. 5).
     """
     a, b = entries(a), entries(b)
     k = len(a)
@@ -173,37 +173,62 @@ def ldl_solve(a, b):
     return matrix(x)
 
 
-def householder_inverse(d):
-    """The inverse T = D^-1 of a square SX matrix by an unrolled Householder QR.
+def householder(a):
+    """Triangularise the columns of an SX matrix by unrolled Householder reflections.
 
-    D = Q R with Q^T = H_(n-2) ... H_0, H_k = I - v v^T / (v^T v), v = x + s |x| e1,
-    x the k-th column of R from the diagonal down and s = copysign(1, x_1), so the
-    factorisation has no branch and x_1 = 0 works; v^T v = 2 |x| (|x| + |x_1|).
-    Then T = R^-1 Q^T by back substitution. Used for T = (dX/dq)^-1 of eq. (8)-(12).
+    Returns (R, Q^T) with a = Q R, Q orthogonal (n x n) and R upper triangular in its
+    first columns (n x k). Reflection j is H_j = I - v v^T / (v^T v) with
+    v = x + s |x| e1, x the j-th column of R from the diagonal down and
+    s = copysign(1, x_1): no branch, and x_1 = 0 works; v^T v = 2 |x| (|x| + |x_1|).
     """
-    r = entries(d)
-    n = len(r)
+    r = entries(a)
+    n, k = len(r), len(r[0])
     qt = [[ca.SX(1.0 if i == j else 0.0) for j in range(n)] for i in range(n)]
-    for k in range(n - 1):
-        x = [r[i][k] for i in range(k, n)]
+    for j in range(min(k, n - 1)):
+        x = [r[i][j] for i in range(j, n)]
         norm = ca.sqrt(sum(xi ** 2 for xi in x))
         sign = ca.copysign(1, x[0])
         v = [x[0] + sign * norm] + x[1:]
         beta = 1 / (norm * (norm + ca.fabs(x[0])))
-        for mat, first in ((r, k + 1), (qt, 0)):
-            for j in range(first, n):
-                w = beta * sum(v[i - k] * mat[i][j] for i in range(k, n))
-                for i in range(k, n):
-                    mat[i][j] = mat[i][j] - w * v[i - k]
-        r[k][k] = -sign * norm
-        for i in range(k + 1, n):
-            r[i][k] = ca.SX(0.0)
+        for mat, first, width in ((r, j + 1, k), (qt, 0, n)):
+            for c in range(first, width):
+                w = beta * sum(v[i - j] * mat[i][c] for i in range(j, n))
+                for i in range(j, n):
+                    mat[i][c] = mat[i][c] - w * v[i - j]
+        r[j][j] = -sign * norm
+        for i in range(j + 1, n):
+            r[i][j] = ca.SX(0.0)
+    return r, qt
+
+
+def householder_inverse(d):
+    """The inverse T = D^-1 of a square SX matrix: D = Q R by Householder
+    reflections, then T = R^-1 Q^T by back substitution. Used for T = (dX/dq)^-1 of
+    eq. (8)-(12).
+    """
+    r, qt = householder(d)
+    n = len(r)
     inv_diag = [1 / r[i][i] for i in range(n)]
     t = [[None] * n for _ in range(n)]
     for c in range(n):
         for i in reversed(range(n)):
             t[i][c] = (qt[i][c] - sum(r[i][l] * t[l][c] for l in range(i + 1, n))) * inv_diag[i]
     return matrix(t)
+
+
+def complement_projector(b):
+    """The orthogonal projector I - Q1 Q1^T onto range(b)^perp, for an n x m SX
+    matrix b of full column rank, with Q1 the first m columns of b's Householder Q.
+
+    Unlike I - b (b^T b)^-1 b^T this never forms b^T b, so its rounding error grows
+    with the condition number of b, not its square (which matters in f32).
+    """
+    _, qt = householder(b)
+    n, m = len(qt), b.size2()
+    return matrix([
+        [(1.0 if i == j else 0.0) - sum(qt[l][i] * qt[l][j] for l in range(m)) for j in range(n)]
+        for i in range(n)
+    ])
 
 
 def names(request, key):
@@ -320,15 +345,17 @@ class Plant:
 
     @cached_property
     def K_pinv(self):
-        """K^+ = (I - J^T (J J^T)^-1 J)(I - Y (Y^T Y)^-1 Y^T), Y = M^-1 J^T, for eq. (32).
+        """K^+ = P_null(J) P_null(J M^-1) for eq. (32), with P_null(B) the orthogonal
+        projector onto null(B), i.e. (I - J^T (J J^T)^-1 J)(I - Y (Y^T Y)^-1 Y^T) for
+        Y = M^-1 J^T.
 
-        K is an oblique projector with null space range(J^T) and range null(J M^-1);
-        its pseudoinverse is the orthogonal projector onto null(J) times the
-        orthogonal projector onto null(J M^-1) = range(Y)^perp.
+        K is an oblique projector with null space range(J^T) and range
+        null(J M^-1) = range(Y)^perp; its pseudoinverse is the orthogonal projector onto
+        its row space null(J) times the orthogonal projector onto its range. Both are
+        computed from Householder QR (complement_projector), not the Gram matrices.
         """
-        eye, J, Y = ca.SX.eye(self.n), self.J, self.Y
-        onto_null_j = eye - ca.mtimes(J.T, ldl_solve(ca.mtimes(J, J.T), J))
-        onto_range_k = eye - ca.mtimes(Y, ldl_solve(ca.mtimes(Y.T, Y), Y.T))
+        onto_null_j = complement_projector(self.J.T)
+        onto_range_k = complement_projector(self.Y)
         return ca.mtimes(onto_null_j, onto_range_k)
 
     @cached_property
@@ -520,7 +547,7 @@ class Diagnostics:
                         self.report("inertia", [i, j],
                                     f"`inertia` is not symmetric: entry [{i}][{j}] is {fmt(mat[i, j])} but entry "
                                     f"[{j}][{i}] is {fmt(mat[j, i])} at {self.where(q)}; an inertia matrix must "
-                                    "equal its transpose")
+                                    "equal its transpose, so write the same expression in both entries")
                         symmetric = False
                         break
         if not symmetric:
@@ -546,8 +573,9 @@ class Diagnostics:
         for i in range(m):
             if all(np.max(np.abs(jac[i]), initial=0.0) <= 1e-12 for jac in values):
                 self.report("constraint", [i],
-                            f"`constraint` row {i} does not depend on the coordinates: its gradient is zero at "
-                            "every sample point; every constraint must involve at least one coordinate")
+                            f"`constraint` entry {i} does not depend on the coordinates: its gradient is zero at "
+                            "every sample point; write each constraint \u03c6(q) = 0 in terms of the coordinates "
+                            f"({', '.join(self.plant.coordinates)}), or remove it")
                 ok = False
         if not ok:
             return False

@@ -1,0 +1,13 @@
+// `q3` is not declared: the plant has coordinates q1, q2 only.
+vsc::plant! {
+    pub struct UnknownName {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { alpha: 1.0, beta: 1.0 },
+        inertia: [[alpha, 0.0], [0.0, beta]],
+        bias: [10.0 * q1 * q2, -80.0 * q3 * dq2],
+        constraint: [q1 - q2.powi(2)],
+    }
+}
+
+fn main() {}

@@ -1,0 +1,13 @@
+// Three rows of inertia for two coordinates.
+vsc::plant! {
+    pub struct InertiaShape {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { alpha: 1.0, beta: 1.0 },
+        inertia: [[alpha, 0.0], [0.0, beta], [0.0, 0.0]],
+        bias: [10.0 * q1 * q2, -80.0 * q2.powi(2) * dq2],
+        constraint: [q1 - q2.powi(2)],
+    }
+}
+
+fn main() {}

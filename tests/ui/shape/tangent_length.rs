@@ -1,0 +1,14 @@
+// Two coordinates and one constraint leave one free coordinate, not two.
+vsc::plant! {
+    pub struct TangentLength {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { alpha: 1.0, beta: 1.0 },
+        inertia: [[alpha, 0.0], [0.0, beta]],
+        bias: [10.0 * q1 * q2, -80.0 * q2.powi(2) * dq2],
+        constraint: [q1 - q2.powi(2)],
+        tangent: [q1, q2],
+    }
+}
+
+fn main() {}
