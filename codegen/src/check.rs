@@ -131,23 +131,26 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
         errors.at(
             &spec.velocities.origin,
             format!(
-                "`velocities` has {} names for {n} coordinates; declare one velocity per coordinate, in the same order",
-                spec.velocities.value.len()
+                "`velocities` has {} for {}; declare one velocity per coordinate, in the same order",
+                count(spec.velocities.value.len(), "name", "names"),
+                count(n, "coordinate", "coordinates")
             ),
         );
     }
     let rows = &spec.inertia.value;
     if rows.len() != n || rows.iter().any(|row| row.len() != n) {
-        let found = rows
-            .iter()
-            .map(|row| row.len().to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
+        let lengths: Vec<String> = rows.iter().map(|row| row.len().to_string()).collect();
+        let found = match lengths.split_last() {
+            None => String::new(),
+            Some((_, [])) => format!(", with {}", count(rows[0].len(), "entry", "entries")),
+            Some((last, init)) => format!(", with {} and {last} entries", init.join(", ")),
+        };
         errors.at(
             &spec.inertia.origin,
             format!(
-                "`inertia` must be a {n} x {n} matrix (one row of {n} entries per coordinate), found {} rows with {found} entries",
-                rows.len()
+                "`inertia` must be a {n} x {n} matrix (one row of {} per coordinate), found {}{found}",
+                count(n, "entry", "entries"),
+                count(rows.len(), "row", "rows")
             ),
         );
     }
@@ -155,8 +158,9 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
         errors.at(
             &spec.bias.origin,
             format!(
-                "`bias` has {} entries for {n} coordinates; F(q, q') needs one entry per coordinate",
-                spec.bias.value.len()
+                "`bias` has {} for {}; F(q, q') needs one entry per coordinate",
+                count(spec.bias.value.len(), "entry", "entries"),
+                count(n, "coordinate", "coordinates")
             ),
         );
     }
@@ -170,7 +174,9 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
         errors.at(
             &spec.constraint.origin,
             format!(
-                "`constraint` has {m} entries for {n} coordinates; there must be fewer constraints than coordinates, or no motion is left to control"
+                "`constraint` has {} for {}; there must be fewer constraints than coordinates, or no motion is left to control",
+                count(m, "entry", "entries"),
+                count(n, "coordinate", "coordinates")
             ),
         );
     }
@@ -181,12 +187,19 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
         errors.at(
             &tangent.origin,
             format!(
-                "`tangent` has {} entries; with {n} coordinates and {m} constraints it needs exactly {} free coordinates x2",
-                tangent.value.len(),
-                n - m
+                "`tangent` has {}, but {} with {} leave {}; give one entry per free coordinate x2",
+                count(tangent.value.len(), "entry", "entries"),
+                count(n, "coordinate", "coordinates"),
+                count(m, "constraint", "constraints"),
+                count(n - m, "free coordinate", "free coordinates")
             ),
         );
     }
+}
+
+/// `count` followed by the singular or plural noun, for messages: "1 entry", "2 entries".
+fn count(count: usize, one: &str, many: &str) -> String {
+    format!("{count} {}", if count == 1 { one } else { many })
 }
 
 fn check_names(

@@ -38,7 +38,14 @@ pub fn expand_spec(spec: &PlantSpec, settings: &Settings) -> TokenStream {
     match generate(spec, settings) {
         Ok(tokens) => tokens,
         Err(error) => {
-            let mut tokens = emit::definition(spec);
+            // A parameter declared twice is already an error; the stub gets each
+            // parameter once so that rustc does not add "field declared twice".
+            let mut stub = spec.clone();
+            let mut seen = std::collections::BTreeSet::new();
+            stub.parameters
+                .value
+                .retain(|parameter| seen.insert(parameter.name.to_string()));
+            let mut tokens = emit::definition(&stub);
             tokens.extend(error.into_compile_error());
             tokens
         }

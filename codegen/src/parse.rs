@@ -114,9 +114,19 @@ impl RawFields {
         name: Ident,
     ) -> syn::Result<PlantSpec> {
         let missing = |field: &str| {
+            let add = match field {
+                "coordinates" => {
+                    "`coordinates: [q1, q2]`, the names of the generalized coordinates q"
+                }
+                "velocities" => "`velocities: [dq1, dq2]`, one velocity name per coordinate",
+                "inertia" => "`inertia: [[...], [...]]`, the inertia matrix M(q) row by row",
+                "bias" => "`bias: [...]`, the bias F(q, q') with one entry per coordinate",
+                "constraint" => "`constraint: [...]`, the constraints φ(q) = 0",
+                _ => "it",
+            };
             Error::new(
                 name.span(),
-                format!("missing field `{field}` in the declaration of `{name}`"),
+                format!("missing field `{field}` in the declaration of `{name}`; add {add}"),
             )
         };
         let mut errors = None;
