@@ -357,10 +357,10 @@ fn raw_model(spec: &PlantSpec) -> TokenStream {
     let (n, m) = (count(spec.n()), count(spec.m()));
     let inertia_entries: Vec<&Entry> = spec.inertia.value.iter().flatten().collect();
     let inertia_bindings = raw_bindings(spec, &inertia_entries, false);
-    let rows = spec.inertia.value.iter().map(|row| {
-        let entries = row.iter().map(|e| raw_expr(&e.expr).0);
-        quote!([#(#entries),*])
-    });
+    let (inertia_values, inertia_names) = raw_entries(&inertia_entries);
+    let rows = inertia_names
+        .chunks(spec.n().max(1))
+        .map(|row| quote!([#(#row),*]));
     let bias = raw_vector(spec, &spec.bias.value, true);
     let constraint = raw_vector(spec, &spec.constraint.value, false);
     quote! {
@@ -369,6 +369,7 @@ fn raw_model(spec: &PlantSpec) -> TokenStream {
             #[inline]
             fn raw_inertia<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [[S; #n]; #n] {
                 #inertia_bindings
+                #inertia_values
                 [#(#rows),*]
             }
 
@@ -389,11 +390,24 @@ fn raw_model(spec: &PlantSpec) -> TokenStream {
 fn raw_vector(spec: &PlantSpec, entries: &[Entry], with_velocities: bool) -> TokenStream {
     let refs: Vec<&Entry> = entries.iter().collect();
     let bindings = raw_bindings(spec, &refs, with_velocities);
-    let values = entries.iter().map(|e| raw_expr(&e.expr).0);
+    let (values, names) = raw_entries(&refs);
     quote! {
         #bindings
-        [#(#values),*]
+        #values
+        [#(#names),*]
     }
+}
+
+/// One `let w<k> = ...;` per entry and the names, so that the returned array holds
+/// names only: an operator inside an array literal whose tokens span several lines
+/// (as the macro call site does) trips clippy's `possible_missing_comma`.
+fn raw_entries(entries: &[&Entry]) -> (TokenStream, Vec<Ident>) {
+    let names: Vec<Ident> = (0..entries.len()).map(temp).collect();
+    let values = entries.iter().zip(&names).map(|(entry, name)| {
+        let value = raw_expr(&entry.expr).0;
+        quote!(let #name = #value;)
+    });
+    (quote!(#(#values)*), names)
 }
 
 /// Binds the names `entries` use: coordinates (and velocities) destructured from the
@@ -415,12 +429,22 @@ fn raw_bindings(spec: &PlantSpec, entries: &[&Entry], with_velocities: bool) -> 
         });
         quote!([#(#entries),*])
     };
-    let coordinates = pattern(&spec.coordinates.value);
-    let destructure = if with_velocities {
-        let velocities = pattern(&spec.velocities.value);
-        quote!(let (#coordinates, #velocities) = (q, qd);)
+    let any_used = |names: &[Ident]| names.iter().any(|n| used.contains(&n.to_string()));
+    let mut patterns = Vec::new();
+    let mut values = Vec::new();
+    if any_used(&spec.coordinates.value) {
+        patterns.push(pattern(&spec.coordinates.value));
+        values.push(quote!(q));
+    }
+    if with_velocities && any_used(&spec.velocities.value) {
+        patterns.push(pattern(&spec.velocities.value));
+        values.push(quote!(qd));
+    }
+    let destructure = if patterns.is_empty() {
+        TokenStream::new()
     } else {
-        quote!(let #coordinates = q;)
+        let (pattern, value) = (tuple(patterns), tuple(values));
+        quote!(let #pattern = #value;)
     };
     let parameters = spec
         .parameters
