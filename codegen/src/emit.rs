@@ -204,6 +204,14 @@ fn count(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
 
+/// The length of the formatted source of one generated method, for size reports.
+pub fn method_source_len(spec: &PlantSpec, item: &Item, program: &Program) -> usize {
+    let method = method(spec, item, program);
+    syn::parse2::<syn::File>(quote!(impl X { #method }))
+        .map(|file| prettyplease::unparse(&file).len())
+        .unwrap_or(0)
+}
+
 fn tuple(mut parts: Vec<TokenStream>) -> TokenStream {
     if parts.len() == 1 {
         parts.remove(0)

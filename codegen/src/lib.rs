@@ -65,17 +65,29 @@ pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
 ///
 /// # Errors
 ///
+/// As [`derive`].
+pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStream> {
+    let programs = derive(spec, settings)?;
+    Ok(emit::plant(spec, &programs))
+}
+
+/// Checks `spec` and derives every item it gets as a straight-line program.
+///
+/// # Errors
+///
 /// Everything [`check::check`] finds, the bridge's failures (at the struct's name),
 /// and the model checks CasADi's evaluation finds (at the field or entry at fault).
-pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStream> {
+pub fn derive(
+    spec: &PlantSpec,
+    settings: &Settings,
+) -> syn::Result<Vec<(&'static Item, tape::Program)>> {
     check::check(spec)?;
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();
     let request = bridge::request(spec, &items);
     let response =
         bridge::derive(&request, settings).map_err(|e| Error::new(spec.name.span(), e))?;
     diagnostics(spec, &response.diagnostics)?;
-    let programs = programs(spec, &items, &response)?;
-    Ok(emit::plant(spec, &programs))
+    programs(spec, &items, &response)
 }
 
 /// The model checks' findings as errors at the fields and entries at fault.

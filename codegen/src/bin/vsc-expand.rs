@@ -2,9 +2,15 @@
 //!
 //! ```text
 //! cargo run -p vsc-codegen --bin vsc-expand -- tests/common/plants.rs [PlantName]
+//! cargo run --release -p vsc-codegen --bin vsc-expand -- --stats tests/common/plants.rs
 //! ```
+//!
+//! With `--stats` it prints, instead of the code, each generated function's size
+//! (arithmetic operations after dead-code elimination, and emitted source bytes) and
+//! the expansion time cold (Python runs, no cache) and warm (cache hit).
 
 use std::process::ExitCode;
+use std::time::Instant;
 
 use syn::visit::Visit;
 
@@ -21,9 +27,14 @@ impl<'ast> Visit<'ast> for Declarations {
 }
 
 fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let stats = args.first().is_some_and(|a| a == "--stats");
+    if stats {
+        args.remove(0);
+    }
+    let mut args = args.into_iter();
     let Some(path) = args.next() else {
-        eprintln!("usage: vsc-expand <file.rs> [PlantName]");
+        eprintln!("usage: vsc-expand [--stats] <file.rs> [PlantName]");
         return ExitCode::FAILURE;
     };
     let only = args.next();
@@ -57,6 +68,10 @@ fn main() -> ExitCode {
             continue;
         }
         found = true;
+        if stats {
+            print_stats(&spec, &settings);
+            continue;
+        }
         let expanded = match vsc_codegen::generate(&spec, &settings) {
             Ok(expanded) => expanded,
             Err(error) => {
@@ -83,4 +98,44 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
+}
+
+/// Per function: arithmetic operations and emitted bytes; then the expansion time cold
+/// and warm.
+fn print_stats(spec: &vsc_codegen::PlantSpec, settings: &vsc_codegen::Settings) {
+    let time = |settings: &vsc_codegen::Settings| {
+        let start = Instant::now();
+        let result = vsc_codegen::generate(spec, settings);
+        (start.elapsed(), result)
+    };
+    let mut cold = settings.clone();
+    cold.use_cache = false;
+    let (cold_time, _) = time(&cold);
+    // Fill the cache, then time a hit.
+    let _ = vsc_codegen::generate(spec, settings);
+    let (warm_time, _) = time(settings);
+    println!("{}", spec.name);
+    match vsc_codegen::derive(spec, settings) {
+        Ok(programs) => {
+            println!(
+                "  {:<22} {:>10} {:>14}",
+                "function", "operations", "emitted bytes"
+            );
+            for (item, program) in &programs {
+                let bytes = vsc_codegen::emit::method_source_len(spec, item, program);
+                println!(
+                    "  {:<22} {:>10} {:>14}",
+                    item.name,
+                    program.statements.len(),
+                    bytes
+                );
+            }
+        }
+        Err(error) => println!("  {error}"),
+    }
+    println!(
+        "  expansion: cold {:.0} ms (Python runs), warm {:.1} ms (cache hit)",
+        cold_time.as_secs_f64() * 1e3,
+        warm_time.as_secs_f64() * 1e3
+    );
 }
