@@ -53,8 +53,11 @@ pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
             }
         }
     });
+    let parameters = parameters_impl(spec);
     quote! {
         #definition
+
+        #parameters
 
         #[automatically_derived]
         impl<R: ::vsc::Real> ::vsc::Plant<R, #n, #m> for #name<R> {
@@ -128,6 +131,42 @@ pub fn definition(spec: &PlantSpec) -> TokenStream {
             /// The declared nominal parameter values.
             fn default() -> Self {
                 Self { #defaults }
+            }
+        }
+    }
+}
+
+/// `vsc::Parameters`: the parameters as an array, in declaration order.
+fn parameters_impl(spec: &PlantSpec) -> TokenStream {
+    let name = &spec.name;
+    let parameters = &spec.parameters.value;
+    let k = count(parameters.len());
+    let names = parameters.iter().map(|p| p.name.to_string());
+    let fields: Vec<&Ident> = parameters.iter().map(|p| &p.name).collect();
+    let (values, construct) = if parameters.is_empty() {
+        (quote!([]), quote!(Self::default()))
+    } else {
+        (
+            quote!([#(self.#fields),*]),
+            quote!({
+                let [#(#fields),*] = values;
+                Self { #(#fields),* }
+            }),
+        )
+    };
+    let unused = parameters.is_empty().then(|| quote!(let [] = values;));
+    quote! {
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::Parameters<R, #k> for #name<R> {
+            const NAMES: [&'static str; #k] = [#(#names),*];
+
+            fn parameters(&self) -> [R; #k] {
+                #values
+            }
+
+            fn with_parameters(values: [R; #k]) -> Self {
+                #unused
+                #construct
             }
         }
     }

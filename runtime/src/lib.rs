@@ -8,13 +8,20 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+pub mod control;
+mod parameters;
 mod plant;
 mod raw;
 mod real;
 #[cfg(feature = "reference")]
 pub mod reference;
 
+pub use control::{
+    Ctc, CtcController, CtcGains, NsVsc, NsVscController, NsVscGains, PaperTrajectory,
+    ReferenceSample, Surface, TVsc, TVscController, TVscGains, Trajectory,
+};
 pub use nalgebra;
+pub use parameters::Parameters;
 pub use plant::{Plant, TransformedPlant};
 pub use raw::{ModelScalar, RawModel, RawTangent};
 pub use real::Real;

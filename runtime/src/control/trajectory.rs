@@ -1,0 +1,67 @@
+//! Reference trajectories: desired position, velocity, acceleration and contact force.
+
+use nalgebra::SVector;
+
+use crate::Real;
+
+/// The reference at one instant: desired position, velocity and acceleration of `K`
+/// coordinates (the joints q for [`NsVsc`](super::NsVsc), the free coordinates x2 for
+/// [`TVsc`](super::TVsc) and [`Ctc`](super::Ctc)) and the desired contact force λ_d
+/// of the `M` constraints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceSample<R: Real, const K: usize, const M: usize> {
+    /// Desired position (q_d or x2d).
+    pub position: SVector<R, K>,
+    /// Desired velocity.
+    pub velocity: SVector<R, K>,
+    /// Desired acceleration.
+    pub acceleration: SVector<R, K>,
+    /// Desired contact force λ_d.
+    pub force: SVector<R, M>,
+}
+
+/// A reference trajectory: the sample at time `t`.
+pub trait Trajectory<R: Real, const K: usize, const M: usize> {
+    /// The reference at time `t`.
+    fn sample(&self, t: R) -> ReferenceSample<R, K, M>;
+}
+
+/// The paper's Example trajectory: q2d = t/2 − 1, q1d = q2d², λ_d = 3.
+///
+/// It is both a joint trajectory (`K = 2`: q_d = (q2d², q2d)) and a trajectory of the
+/// free coordinate x2 = q2 (`K = 1`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PaperTrajectory;
+
+impl PaperTrajectory {
+    /// The desired contact force of the Example.
+    pub const FORCE: f64 = 3.0;
+}
+
+impl<R: Real> Trajectory<R, 1, 1> for PaperTrajectory {
+    /// x2d = q2d = t/2 − 1, x2d' = 1/2, x2d'' = 0; λ_d = 3.
+    fn sample(&self, t: R) -> ReferenceSample<R, 1, 1> {
+        let half = R::from_f64(0.5);
+        ReferenceSample {
+            position: SVector::from([half * t - R::from_f64(1.0)]),
+            velocity: SVector::from([half]),
+            acceleration: SVector::from([R::from_f64(0.0)]),
+            force: SVector::from([R::from_f64(Self::FORCE)]),
+        }
+    }
+}
+
+impl<R: Real> Trajectory<R, 2, 1> for PaperTrajectory {
+    /// q_d = (q2d², q2d), q_d' = (2 q2d q2d', q2d'), q_d'' = (2 q2d'², 0); λ_d = 3.
+    fn sample(&self, t: R) -> ReferenceSample<R, 2, 1> {
+        let x = <Self as Trajectory<R, 1, 1>>::sample(self, t);
+        let (q2, dq2) = (x.position[0], x.velocity[0]);
+        let two = R::from_f64(2.0);
+        ReferenceSample {
+            position: SVector::from([q2 * q2, q2]),
+            velocity: SVector::from([two * q2 * dq2, dq2]),
+            acceleration: SVector::from([two * dq2 * dq2, R::from_f64(0.0)]),
+            force: x.force,
+        }
+    }
+}
