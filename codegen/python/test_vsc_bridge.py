@@ -161,7 +161,8 @@ UNARY = {
 BINARY = {
     "OP_ADD": lambda x, y: x + y, "OP_SUB": lambda x, y: x - y, "OP_MUL": lambda x, y: x * y,
     "OP_DIV": lambda x, y: x / y, "OP_POW": lambda x, y: x ** y, "OP_CONSTPOW": lambda x, y: x ** y,
-    "OP_COPYSIGN": math.copysign,
+    "OP_COPYSIGN": math.copysign, "OP_FMIN": lambda x, y: float(np.fmin(x, y)),
+    "OP_FMAX": lambda x, y: float(np.fmax(x, y)),
 }
 
 
@@ -207,6 +208,106 @@ def kkt(M, F, J, gamma, u):
     return sol[:n], sol[n:]
 
 
+PAPER_SIZES = {
+    "q": 2, "qd": 2, "u": 2, "lambda": 1, "q_d": 2, "dq_d": 2, "ddq_d": 2, "x2_d": 1, "dx2_d": 1, "ddx2_d": 1,
+    "lambda_d": 1, "integral": 1, "c_q": 2, "c_x2": 1, "epsilon1": 1, "epsilon2": 1, "m_hat": 4, "n_hat": 4,
+    "h_hat": 2, "w_hat": 1, "g_f": 1, "g_v": 1, "g_d": 1, "surface": 1,
+}
+"""Input group sizes (nonzeros) for n = 2, m = 1, P = 1, except `p`."""
+
+LAWS = ("ns_vsc", "t_vsc", "t_vsc_force_sensitivity", "ctc", "ctc_force_sensitivity")
+
+
+def tape_groups(groups):
+    """Law inputs as the flat arrays of the tape: scalars as 1-vectors, matrices
+    column-major (OP_INPUT nonzero k of a rows x cols group is entry (k % rows, k // rows))."""
+    out = {}
+    for name, value in groups.items():
+        value = np.asarray(value, dtype=float)
+        out[name] = value.ravel(order="F") if value.ndim == 2 else np.atleast_1d(value)
+    return out
+
+
+def law_inputs(rng, n, m, scale=1.0):
+    """Random inputs of every law group for n coordinates and m constraints; the matrix
+    bounds and G_f are deliberately not symmetric (to check the column-major order)."""
+    free = n - m
+    return {
+        "lambda": rng.uniform(-5, 5, m), "q_d": rng.uniform(-1, 1, n), "dq_d": rng.uniform(-1, 1, n),
+        "ddq_d": rng.uniform(-2, 2, n), "x2_d": rng.uniform(-1, 1, free), "dx2_d": rng.uniform(-1, 1, free),
+        "ddx2_d": rng.uniform(-2, 2, free), "lambda_d": rng.uniform(-5, 5, m),
+        "integral": rng.uniform(-1, 1, free), "c_q": rng.uniform(0.5, 6, n), "c_x2": rng.uniform(0.5, 6, free),
+        "epsilon1": rng.uniform(0.01, 1) * scale, "epsilon2": rng.uniform(0, 2) * scale,
+        "m_hat": rng.uniform(0, 3, (n, n)), "n_hat": rng.uniform(0, 3, (n, n)), "h_hat": rng.uniform(0, 5, n),
+        "w_hat": rng.uniform(0, 20, free), "g_f": rng.uniform(-2, 5, (m, m)), "g_v": rng.uniform(1, 10, free),
+        "g_d": rng.uniform(1, 40, free), "surface": 0.0,
+    }
+
+
+def sat_numpy(s, e, eps1, eps2):
+    """sat(S / eps) of eq. (29)-(30), eps = max(eps1, eps2 |e|); sgn(S) where eps = 0."""
+    eps = np.maximum(eps1, eps2 * np.abs(e))
+    return np.where(eps > 0, np.clip(s / np.where(eps > 0, eps, 1.0), -1, 1), np.sign(s))
+
+
+def nonsingular_numpy(M, F, J, gamma):
+    """K and H of eq. (6)."""
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+    A = J @ Minv @ J.T
+    K = np.eye(n) - J.T @ np.linalg.solve(A, J @ Minv)
+    return K, K @ F + J.T @ np.linalg.solve(A, gamma)
+
+
+def ns_vsc_numpy(M, F, J, gamma, q, qd, g):
+    """u = K^+ R of Theorem 1 (eq. 14-32) with numpy.linalg.pinv for K^+."""
+    K, H = nonsingular_numpy(M, F, J, gamma)
+    c = g["c_q"]
+    e, de = q - g["q_d"], qd - g["dq_d"]
+    S = c * e + de
+    b = c * de - g["ddq_d"]
+    sat = sat_numpy(S, e, g["epsilon1"], g["epsilon2"])
+    R = np.array([-M[i] @ b + H[i] - S[i] * np.sum(g["n_hat"][i]) / 2
+                  - sat[i] * (np.sum(g["m_hat"][i] * np.abs(b)) + g["h_hat"][i]) for i in range(len(q))])
+    return np.linalg.pinv(K) @ R
+
+
+def transformed_numpy(M, F, D, Ddot_qd):
+    """T, M_bar and F_bar of eq. (8)-(12)."""
+    T = np.linalg.inv(D)
+    return T, T.T @ M @ T, T.T @ (F - M @ T @ Ddot_qd)
+
+
+def transformed_law_numpy(M, F, D, Ddot_qd, u_n, g):
+    """u of eq. (35): T^T u = E1^T G_f (lambda - lambda_d) - E1^T lambda_d + F_bar0 + M_bar0 E2^T u_N."""
+    n, m = D.shape[0], len(g["lambda"])
+    _, M_bar, F_bar = transformed_numpy(M, F, D, Ddot_qd)
+    E1T, E2T = np.eye(n)[:, :m], np.eye(n)[:, m:]
+    t_t_u = E1T @ (g["g_f"] @ (g["lambda"] - g["lambda_d"])) - E1T @ g["lambda_d"] + F_bar + M_bar @ E2T @ u_n
+    return D.T @ t_t_u  # T^-T = D^T
+
+
+def t_vsc_numpy(M, F, D, Ddot_qd, x2, dx2, g):
+    """u of Theorem 2: the proportional surface of eq. (64)-(66) or, for `surface` = 1,
+    the integral surface of eq. (43)-(47), written out separately."""
+    c, e, de = g["c_x2"], x2 - g["x2_d"], dx2 - g["dx2_d"]
+    if g["surface"] == 1:
+        S = de + 2 * c * e + c ** 2 * g["integral"]  # eq. (43)
+        sat = sat_numpy(S, e, g["epsilon1"], g["epsilon2"])
+        u_n = g["ddx2_d"] - 2 * c * de - c ** 2 * e - g["w_hat"] * sat  # eq. (47)
+    else:
+        S = de + c * e  # eq. (64)
+        sat = sat_numpy(S, e, g["epsilon1"], g["epsilon2"])
+        u_n = g["ddx2_d"] - c * de - g["w_hat"] * sat
+    return transformed_law_numpy(M, F, D, Ddot_qd, u_n, g)
+
+
+def ctc_numpy(M, F, D, Ddot_qd, x2, dx2, g):
+    """u of the computed torque controller, eq. (59) with the force term of eq. (35)."""
+    v_ = g["ddx2_d"] + g["g_v"] * (g["dx2_d"] - dx2) + g["g_d"] * (g["x2_d"] - x2)
+    return transformed_law_numpy(M, F, D, Ddot_qd, v_, g)
+
+
 class Checks(unittest.TestCase):
     """Assertions shared by the plant tests."""
 
@@ -243,6 +344,253 @@ class Checks(unittest.TestCase):
         self.close(ev("transformed_inertia", q=q, p=p)[0], T.T @ M @ T)
         self.close(ev("transformed_bias", q=q, qd=qd, p=p)[0], T.T @ (F + M @ (-T @ Ddot_qd)))
 
+    def matrix_out(self, ev, name, **groups):
+        """The first output of `name` as a 2-D array (also when it has one column)."""
+        return run_tape(ev.by_name[name], **groups)[0]
+
+    def laws_against_numpy(self, ev, q, qd, p, g, M, F, J, gamma, D=None, Ddot_qd=None, x2=None, dx2=None,
+                           tol=1e-9):
+        """ns_vsc (Theorem 1) and, with D, t_vsc on both surfaces (Theorem 2), ctc (eq. 59)
+        and both force sensitivities against the numpy implementations."""
+        tg = tape_groups(g)
+        self.close(ev("ns_vsc", q=q, qd=qd, p=p, **tg)[0], ns_vsc_numpy(M, F, J, gamma, q, qd, g), max(tol, 1e-8))
+        if D is None:
+            return
+        for surface in (0.0, 1.0):
+            gs = dict(g, surface=surface)
+            self.close(ev("t_vsc", q=q, qd=qd, p=p, **tape_groups(gs))[0],
+                       t_vsc_numpy(M, F, D, Ddot_qd, x2, dx2, gs), tol)
+        self.close(ev("ctc", q=q, qd=qd, p=p, **tg)[0], ctc_numpy(M, F, D, Ddot_qd, x2, dx2, g), tol)
+        self.force_sensitivity(ev, q, qd, p, g, D)
+
+    def force_sensitivity(self, ev, q, qd, p, g, D, h=1e-3):
+        """B = du/dlambda = D^T E1^T G_f, and equal to central differences of u in lambda."""
+        n, m = D.shape[0], len(g["lambda"])
+        want = D.T @ np.eye(n)[:, :m] @ g["g_f"]
+        for law in ("t_vsc", "ctc"):
+            for surface in (0.0, 1.0):
+                gs = dict(g, surface=surface)
+                B = self.matrix_out(ev, law + "_force_sensitivity", q=q, qd=qd, p=p, **tape_groups(gs))
+                self.close(B, want)
+                fd = np.zeros((n, m))
+                for k in range(m):
+                    step = h * np.eye(m)[k]
+                    up = ev(law, q=q, qd=qd, p=p, **tape_groups(dict(gs, **{"lambda": gs["lambda"] + step})))[0]
+                    down = ev(law, q=q, qd=qd, p=p, **tape_groups(dict(gs, **{"lambda": gs["lambda"] - step})))[0]
+                    fd[:, k] = (up - down) / (2 * h)
+                self.close(B, fd, 1e-7)
+
+    def perfect_tracking(self, ev, q, qd, qdd, ddx2, p, g, tangent=True):
+        """A perfect model (the law's parameters are the plant's), a desired trajectory on
+        the manifold and zero tracking error: K u = M q_d'' + H for ns_vsc, and
+        T^T u = F_bar + M_bar E2^T x2_d'' - E1^T lambda_d for t_vsc and ctc at lambda = lambda_d."""
+        g = dict(g, q_d=q, dq_d=qd, ddq_d=qdd)
+        u = ev("ns_vsc", q=q, qd=qd, p=p, **tape_groups(g))[0]
+        K, M = ev("projector", q=q, p=p)[0], ev("inertia", q=q, p=p)[0]
+        self.close(K @ u, M @ qdd + ev("reduced_bias", q=q, qd=qd, p=p)[0])
+        if not tangent:
+            return
+        x2, dx2 = ev("chart", q=q, qd=qd, p=p)
+        m = len(q) - len(x2)
+        g = dict(g, x2_d=x2, dx2_d=dx2, ddx2_d=ddx2, integral=np.zeros(len(x2)), **{"lambda": g["lambda_d"]})
+        T = ev("transform", q=q, p=p)[0]
+        M_bar, F_bar = ev("transformed_inertia", q=q, p=p)[0], ev("transformed_bias", q=q, qd=qd, p=p)[0]
+        want = F_bar + M_bar[:, m:] @ ddx2 - np.eye(len(q))[:, :m] @ g["lambda_d"]
+        for law, surface in (("t_vsc", 0.0), ("t_vsc", 1.0), ("ctc", 0.0)):
+            u = ev(law, q=q, qd=qd, p=p, **tape_groups(dict(g, surface=surface)))[0]
+            self.close(T.T @ u, want)
+
+
+def paper_model(q, qd, p):
+    """M, F, J, gamma, D and d(D q')/dq q' of the paper's plant (eq. 52-54) with numpy."""
+    alpha, beta, gamma = p
+    M = np.diag([alpha, beta])
+    F = np.array([10 * q[0] * q[1], -80 * gamma * q[1] ** 2 * qd[1]])
+    D = np.array([[1.0, -2 * q[1]], [0.0, 1.0]])
+    Ddot_qd = np.array([-2 * qd[1] ** 2, 0.0])
+    return M, F, D[:1], Ddot_qd[:1], D, Ddot_qd
+
+
+def paper_ctc(x2, dx2, g):
+    """The paper's computed torque controller at alpha = beta = gamma = 1, eq. (60)-(61)."""
+    lam, lam_d, g_f = g["lambda"][0], g["lambda_d"][0], g["g_f"][0, 0]
+    v_ = g["ddx2_d"][0] + g["g_v"][0] * (g["dx2_d"][0] - dx2) + g["g_d"][0] * (g["x2_d"][0] - x2)
+    force = g_f * (lam - lam_d) - lam_d
+    return np.array([2 * x2 * v_ + force + (10 * x2 ** 3 + 2 * dx2 ** 2),
+                     v_ - 2 * x2 * force - 80 * x2 ** 2 * dx2])
+
+
+def paper_vsc(x2, dx2, g):
+    """The paper's variable structure controller, eq. (64)-(66) with the typo of eq. (65)
+    fixed (`2 x2^2` is `2 x2'^2`), eps = max(eps1, eps2 |x2 - x2d|) of eq. (29) and sgn
+    when eps = 0. Returns u and S / eps (sign(S) when eps = 0)."""
+    lam, lam_d, g_f, c, w = g["lambda"][0], g["lambda_d"][0], g["g_f"][0, 0], g["c_x2"][0], g["w_hat"][0]
+    S = (dx2 - g["dx2_d"][0]) + c * (x2 - g["x2_d"][0])
+    eps = max(g["epsilon1"], g["epsilon2"] * abs(x2 - g["x2_d"][0]))
+    z = S / eps if eps > 0 else float(np.sign(S))
+    sat = min(1.0, max(-1.0, z))
+    v_ = g["ddx2_d"][0] - c * (dx2 - g["dx2_d"][0]) - w * sat
+    force = g_f * (lam - lam_d) - lam_d
+    return np.array([2 * x2 * v_ + force + (10 * x2 ** 3 + 2 * dx2 ** 2),
+                     v_ - 2 * x2 * force - 80 * x2 ** 2 * dx2]), z
+
+
+class PaperLaws(Checks):
+    """The control laws on the paper's plant against the paper's closed forms."""
+
+    NOMINAL = np.array([1.0, 1.0, 1.0])
+
+    @classmethod
+    def setUpClass(cls):
+        cls.ev = Evaluator(paper_request())
+        cls.rng = np.random.default_rng(23)
+
+    def manifold(self, x2, dx2):
+        """q and q' on the constraint q1 = q2^2 for x2 = q2."""
+        return np.array([x2 ** 2, x2]), np.array([2 * x2 * dx2, dx2])
+
+    def test_ctc_closed_form(self):
+        """eq. (60)-(61) at nominal parameters, random states and gains."""
+        for _ in range(30):
+            x2, dx2 = self.rng.uniform(-1, 1, 2)
+            q, qd = self.manifold(x2, dx2)
+            g = law_inputs(self.rng, 2, 1)
+            self.close(self.ev("ctc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0], paper_ctc(x2, dx2, g))
+
+    def test_vsc_closed_form(self):
+        """eq. (65)-(66) inside and outside the boundary layer, eps from epsilon1 and from epsilon2."""
+        regimes = set()
+        for k in range(60):
+            x2, dx2 = self.rng.uniform(-1, 1, 2)
+            q, qd = self.manifold(x2, dx2)
+            g = law_inputs(self.rng, 2, 1)
+            if k % 2:  # near the surface: small errors
+                g.update(x2_d=x2 + self.rng.uniform(-0.05, 0.05, 1), dx2_d=dx2 + self.rng.uniform(-0.05, 0.05, 1))
+            g["integral"] = self.rng.uniform(-1e3, 1e3, 1)  # no effect on the proportional surface
+            want, z = paper_vsc(x2, dx2, g)
+            e = abs(x2 - g["x2_d"][0])
+            regimes.add(("inside" if abs(z) < 1 else "outside",
+                         "epsilon1" if g["epsilon1"] >= g["epsilon2"] * e else "epsilon2"))
+            self.close(self.ev("t_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0], want)
+        self.assertEqual(len(regimes), 4, regimes)
+
+    def test_vsc_on_the_layer_edges(self):
+        """S = 0, S = eps and S = -eps exactly (dyadic numbers: no rounding anywhere)."""
+        # x2 - x2d = 0.25, c = 4: c e = 1; eps = 0.5 either from epsilon1 or from epsilon2 |e|.
+        for eps1, eps2 in ((0.5, 1.0), (0.125, 2.0)):
+            for dx2, want_z in ((0.25, 1.0), (-0.75, -1.0), (-0.25, 0.0)):
+                g = law_inputs(self.rng, 2, 1)
+                g.update(x2_d=np.array([0.25]), dx2_d=np.array([0.75]), c_x2=np.array([4.0]), epsilon1=eps1,
+                         epsilon2=eps2)
+                q, qd = self.manifold(0.5, dx2)
+                want, z = paper_vsc(0.5, dx2, g)
+                self.assertEqual(z, want_z)
+                self.close(self.ev("t_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0], want, 1e-12)
+
+    def test_sgn_limit(self):
+        """epsilon1 = epsilon2 = 0 is the pure sgn law: sat(S / eps) = sign(S), 0 on S = 0."""
+        for k in range(20):
+            x2, dx2 = self.rng.uniform(-1, 1, 2)
+            g = dict(law_inputs(self.rng, 2, 1), epsilon1=0.0, epsilon2=0.0)
+            if k % 2:
+                g["x2_d"] = x2 + self.rng.uniform(-1e-6, 1e-6, 1)  # |S| small but far above 1e-30
+            q, qd = self.manifold(x2, dx2)
+            want, z = paper_vsc(x2, dx2, g)
+            self.assertIn(z, (-1.0, 1.0))
+            self.close(self.ev("t_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0], want)
+        for eps2 in (0.0, 1.0):  # S = 0 exactly, with e != 0 and with e = 0
+            g = dict(law_inputs(self.rng, 2, 1), epsilon1=0.0, epsilon2=eps2)
+            g.update(x2_d=np.array([0.25]), dx2_d=np.array([0.75]), c_x2=np.array([4.0]))
+            q, qd = self.manifold(0.5, -0.25)
+            want, z = paper_vsc(0.5, -0.25, g)
+            self.assertEqual(z, 0.0)
+            self.close(self.ev("t_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0], want, 1e-12)
+            g.update(x2_d=np.array([0.5]), dx2_d=np.array([-0.25]))  # e = 0, e' = 0: eps would be 0 / 0
+            want, z = paper_vsc(0.5, -0.25, g)
+            self.assertEqual(z, 0.0)
+            u = self.ev("t_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0]
+            self.assertTrue(np.all(np.isfinite(u)))
+            self.close(u, want, 1e-12)
+
+    def test_ns_vsc_sgn_limit(self):
+        """ns_vsc with epsilon1 = epsilon2 = 0: sign(S_i), and 0 where S_i = 0 exactly."""
+        q, q_d, c = np.array([0.5, 0.25]), np.array([0.25, 0.5]), np.array([4.0, 2.0])
+        qd, dq_d = np.array([-1.0, 0.75]), np.array([0.0, 0.0])  # S = [0, 0.25]
+        for p in (self.NOMINAL, np.array([0.5, 2.0, 1.5])):
+            g = dict(law_inputs(self.rng, 2, 1), q_d=q_d, dq_d=dq_d, c_q=c, epsilon1=0.0, epsilon2=0.0)
+            model = paper_model(q, qd, p)[:4]
+            self.close(self.ev("ns_vsc", q=q, qd=qd, p=p, **tape_groups(g))[0],
+                       ns_vsc_numpy(*model, q, qd, g), 1e-8)
+            for _ in range(5):
+                qr, qdr = self.rng.uniform(-1, 1, 2), self.rng.uniform(-1, 1, 2)
+                g = dict(law_inputs(self.rng, 2, 1), epsilon1=0.0, epsilon2=0.0)
+                self.close(self.ev("ns_vsc", q=qr, qd=qdr, p=p, **tape_groups(g))[0],
+                           ns_vsc_numpy(*paper_model(qr, qdr, p)[:4], qr, qdr, g), 1e-8)
+
+    def test_against_numpy(self):
+        """ns_vsc, t_vsc on the integral surface (eq. 43-47) and the proportional one, ctc and
+        B against numpy, at random parameters and off the manifold too."""
+        for k in range(20):
+            p = self.rng.uniform(0.1, 2, 3)
+            if k % 2:
+                q, qd = self.rng.uniform(-1, 1, 2), self.rng.uniform(-1, 1, 2)
+            else:
+                q, qd = self.manifold(*self.rng.uniform(-1, 1, 2))
+            g = law_inputs(self.rng, 2, 1, scale=[1e-3, 1.0][k % 3 == 0])
+            self.laws_against_numpy(self.ev, q, qd, p, g, *paper_model(q, qd, p), q[1], qd[1])
+
+    def test_force_sensitivity_closed_form(self):
+        """For the paper's plant B = D^T E1^T G_f = G_f [1, -2 x2]^T: eq. (60)-(61) in lambda."""
+        for _ in range(5):
+            q, qd = self.manifold(*self.rng.uniform(-1, 1, 2))
+            g = law_inputs(self.rng, 2, 1)
+            for law in ("t_vsc", "ctc"):
+                B = self.matrix_out(self.ev, law + "_force_sensitivity", q=q, qd=qd, p=self.NOMINAL,
+                                    **tape_groups(g))
+                self.close(B, g["g_f"][0, 0] * np.array([[1.0], [-2 * q[1]]]))
+
+    def test_perfect_tracking(self):
+        for _ in range(10):
+            x2, dx2, ddx2 = self.rng.uniform(-1, 1, 3)
+            q, qd = self.manifold(x2, dx2)
+            qdd = np.array([2 * dx2 ** 2 + 2 * x2 * ddx2, ddx2])
+            p = self.rng.uniform(0.1, 2, 3)
+            self.perfect_tracking(self.ev, q, qd, qdd, np.array([ddx2]), p, law_inputs(self.rng, 2, 1))
+
+    def test_tangent_required(self):
+        """ns_vsc works without a tangent; the transformed-model laws are invalid requests."""
+        req = paper_request({"ns_vsc": ALL["ns_vsc"]})
+        req["tangent"] = None
+        ev = Evaluator(req)
+        q, qd, g = self.rng.uniform(-1, 1, 2), self.rng.uniform(-1, 1, 2), law_inputs(self.rng, 2, 1)
+        self.close(ev("ns_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0],
+                   ns_vsc_numpy(*paper_model(q, qd, self.NOMINAL)[:4], q, qd, g), 1e-8)
+        for law in LAWS[1:]:
+            req = paper_request({law: ALL[law]})
+            req["tangent"] = None
+            with self.assertRaisesRegex(vsc_bridge.BridgeError, f"function `{law}` needs a `tangent`"):
+                vsc_bridge.respond(req)
+            req = paper_request({law: [grp for grp in ALL[law] if grp != "lambda"]})
+            with self.assertRaisesRegex(vsc_bridge.BridgeError, f"function `{law}` needs input group\\(s\\) lambda"):
+                vsc_bridge.respond(req)
+
+    def test_inputs_column_major(self):
+        """m_hat and n_hat enter by rows (M_hat |b|, N_hat 1): entry (i, j) is nonzero i + n j."""
+        entry = self.ev.by_name["ns_vsc"]
+        self.assertEqual([(i["group"], i["size"]) for i in entry["inputs"]],
+                         [(grp, PAPER_SIZES.get(grp, 3)) for grp in ALL["ns_vsc"]])
+        q, qd = np.array([0.3, -0.4]), np.array([0.2, 0.1])
+        base = dict(law_inputs(self.rng, 2, 1), m_hat=np.zeros((2, 2)), n_hat=np.zeros((2, 2)))
+        u0 = self.ev("ns_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(base))[0]
+        for name in ("m_hat", "n_hat"):
+            mat = np.zeros((2, 2))
+            mat[0, 1] = 1.0  # row 0 only: changes R_0 alone, whatever the order of the tape
+            g = dict(base, **{name: mat})
+            u = self.ev("ns_vsc", q=q, qd=qd, p=self.NOMINAL, **tape_groups(g))[0]
+            self.assertEqual(tape_groups(g)[name].tolist(), [0.0, 0.0, 1.0, 0.0])
+            self.close(u, ns_vsc_numpy(*paper_model(q, qd, self.NOMINAL)[:4], q, qd, g), 1e-8)
+            self.assertFalse(np.allclose(u, u0))
+
 
 class PaperPlant(Checks):
     """The paper's plant: M = diag(alpha, beta), phi = q1 - q2^2, x2 = q2."""
@@ -267,12 +615,17 @@ class PaperPlant(Checks):
         self.assertEqual([f["name"] for f in r["functions"]], list(ALL))
         for f in r["functions"]:
             self.assertEqual([i["group"] for i in f["inputs"]], ALL[f["name"]])
-            sizes = {"q": 2, "qd": 2, "u": 2, "p": 3}
+            sizes = dict(PAPER_SIZES, p=3)
             self.assertEqual([i["size"] for i in f["inputs"]], [sizes[i["group"]] for i in f["inputs"]])
         outs = {f["name"]: [(o["name"], o["rows"], o["cols"]) for o in f["outputs"]] for f in r["functions"]}
         self.assertEqual(outs["chart"], [("x2", 1, 1), ("dx2", 1, 1)])
         self.assertEqual(outs["contact_force"], [("lambda", 1, 1)])
         self.assertEqual(outs["transformed_bias"], [("F_bar", 2, 1)])
+        for law in ("ns_vsc", "t_vsc", "ctc"):
+            self.assertEqual(outs[law], [("u", 2, 1)])
+            self.assertEqual(r["functions"][list(ALL).index(law)]["inputs"][0]["group"], "q")
+        for law in ("t_vsc_force_sensitivity", "ctc_force_sensitivity"):
+            self.assertEqual(outs[law], [("B", 2, 1)])
         transform = self.ev.by_name["transform"]["outputs"][0]
         self.assertEqual(transform["nonzeros"], [[0, 0], [0, 1], [1, 1]])  # T[1][0] is a structural zero
 
@@ -314,6 +667,40 @@ class PaperPlant(Checks):
             F = np.array([10 * q[0] * q[1], -80 * p[2] * q[1] ** 2 * qd[1]])
             D = np.array([[1, -2 * q[1]], [0, 1]])
             self.transformed_model(self.ev, q, qd, p, M, F, D, np.array([-2 * qd[1] ** 2, 0]))
+
+
+def arm_manifold_point(rng, params=ARM_P):
+    """q, q', q'' of the arm with the end effector on the wall: phi = 0, J q' = 0, J q'' = -gamma."""
+    l1, l2, d = params["l1"], params["l2"], params["d"]
+    q2 = rng.choice([-1, 1]) * rng.uniform(0.3, 1.4)  # keeps the reach r >= d
+    r = math.hypot(l1 + l2 * math.cos(q2), l2 * math.sin(q2))
+    delta = math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    q = np.array([math.acos(d / r) - delta, q2])  # l1 cos q1 + l2 cos(q1 + q2) = r cos(q1 + delta) = d
+    J = arm_numpy(q, np.zeros(2), params)["D"][:1]
+    null = np.array([J[0, 1], -J[0, 0]]) / np.linalg.norm(J)
+    qd = rng.uniform(-2, 2) * null
+    gamma = arm_numpy(q, qd, params)["Ddot_qd"][:1]
+    qdd = -np.linalg.pinv(J) @ gamma + rng.uniform(-2, 2) * null
+    return q, qd, qdd
+
+
+def three_request(functions=None):
+    """n = 3, m = 2: two constraints, one free coordinate x2 = q2."""
+    q1, q2, q3 = v("q1"), v("q2"), v("q3")
+    k = v("k")
+    inertia = [[2 + fn("cos", q2), 0.3, 0.1 * q3], [0.3, 1.5, 0], [0.1 * q3, 0, 1 + q1 ** 2]]
+    bias = [k * q1 * q2, fn("sin", q3) * v("dq1"), v("dq2") * v("dq3")]
+    constraint = [q1 + q2 ** 2 - q3, fn("sin", q1) + q3]
+    return request(["q1", "q2", "q3"], {"k": 2.0}, inertia, bias, constraint, [q2], functions)
+
+
+def three_numpy(q, qd):
+    """M, F, J, gamma, D and d(D q')/dq q' of three_request at k = 2 with numpy."""
+    M = np.array([[2 + math.cos(q[1]), 0.3, 0.1 * q[2]], [0.3, 1.5, 0], [0.1 * q[2], 0, 1 + q[0] ** 2]])
+    F = np.array([2 * q[0] * q[1], math.sin(q[2]) * qd[0], qd[1] * qd[2]])
+    J = np.array([[1, 2 * q[1], -1], [math.cos(q[0]), 0, 1]])
+    gamma = np.array([2 * qd[1] ** 2, -math.sin(q[0]) * qd[0] ** 2])
+    return M, F, J, gamma, np.vstack([J, [0, 1, 0]]), np.concatenate([gamma, [0]])
 
 
 class Arm(Checks):
@@ -363,25 +750,44 @@ class Arm(Checks):
         self.close(ev("contact_force", q=q, qd=qd, u=u, p=[])[0], lam)
 
     def test_three_coordinates_two_constraints(self):
-        """n = 3, m = 2: the LDL^T of a 2 x 2 A and a two-step Householder QR."""
-        q1, q2, q3 = v("q1"), v("q2"), v("q3")
-        k = v("k")
-        inertia = [[2 + fn("cos", q2), 0.3, 0.1 * q3], [0.3, 1.5, 0], [0.1 * q3, 0, 1 + q1 ** 2]]
-        bias = [k * q1 * q2, fn("sin", q3) * v("dq1"), v("dq2") * v("dq3")]
-        constraint = [q1 + q2 ** 2 - q3, fn("sin", q1) + q3]
-        req = request(["q1", "q2", "q3"], {"k": 2.0}, inertia, bias, constraint, [q2], None)
-        ev = Evaluator(req)
+        """n = 3, m = 2: the LDL^T of a 2 x 2 A and a two-step Householder QR; the laws with
+        a 2 x 2 G_f that is not symmetric (its column-major input order matters)."""
+        ev = Evaluator(three_request())
         self.assertEqual(ev.response["diagnostics"], [])
-        for _ in range(5):
+        for k in range(5):
             q, qd, u = self.rng.uniform(-1, 1, 3), self.rng.uniform(-1, 1, 3), self.rng.uniform(-1, 1, 3)
             p = np.array([2.0])
-            M = np.array([[2 + math.cos(q[1]), 0.3, 0.1 * q[2]], [0.3, 1.5, 0], [0.1 * q[2], 0, 1 + q[0] ** 2]])
-            F = np.array([2 * q[0] * q[1], math.sin(q[2]) * qd[0], qd[1] * qd[2]])
-            J = np.array([[1, 2 * q[1], -1], [math.cos(q[0]), 0, 1]])
-            gamma = np.array([2 * qd[1] ** 2, -math.sin(q[0]) * qd[0] ** 2])
+            M, F, J, gamma, D, Ddot_qd = three_numpy(q, qd)
             self.nonsingular_model(ev, q, qd, u, p, M, F, J, gamma)
-            D = np.vstack([J, [0, 1, 0]])
-            self.transformed_model(ev, q, qd, p, M, F, D, np.concatenate([gamma, [0]]))
+            self.transformed_model(ev, q, qd, p, M, F, D, Ddot_qd)
+            g = law_inputs(self.rng, 3, 2, scale=[1e-3, 1.0][k % 2])
+            self.assertFalse(np.allclose(g["g_f"], g["g_f"].T))
+            self.laws_against_numpy(ev, q, qd, p, g, M, F, J, gamma, D, Ddot_qd, q[1:2], qd[1:2])
+
+    def test_arm_laws(self):
+        """ns_vsc, t_vsc (both surfaces), ctc and B of the arm against numpy, on and off the wall."""
+        p = np.array(list(ARM_P.values()))
+        for k in range(10):
+            if k % 2:
+                q, qd, _ = arm_manifold_point(self.rng)
+            else:
+                q = np.array([self.rng.uniform(-1.5, 1.5), self.rng.choice([-1, 1]) * self.rng.uniform(0.3, 2.5)])
+                qd = self.rng.uniform(-2, 2, 2)
+            ref = arm_numpy(q, qd, ARM_P)
+            g = law_inputs(self.rng, 2, 1, scale=[1e-3, 1.0][k % 3 == 0])
+            self.laws_against_numpy(self.ev, q, qd, p, g, ref["M"], ref["F"], ref["D"][:1], ref["Ddot_qd"][:1],
+                                    ref["D"], ref["Ddot_qd"], ref["x2"], ref["D"][1:] @ qd)
+
+    def test_arm_perfect_tracking(self):
+        p = np.array(list(ARM_P.values()))
+        for _ in range(10):
+            q, qd, qdd = arm_manifold_point(self.rng)
+            ref = arm_numpy(q, qd, ARM_P)
+            self.close(ref["phi"], [0.0], 1e-12)
+            self.close(ref["D"][:1] @ qd, [0.0], 1e-12)
+            self.close(ref["D"][:1] @ qdd + ref["Ddot_qd"][:1], [0.0], 1e-12)  # J q'' + gamma = 0
+            ddx2 = ref["D"][1:] @ qdd + ref["Ddot_qd"][1:]
+            self.perfect_tracking(self.ev, q, qd, qdd, ddx2, p, law_inputs(self.rng, 2, 1))
 
 
 class Generic(Checks):
@@ -421,6 +827,10 @@ class Generic(Checks):
             self.transformed_model(ev, q, qd, p, M, F, D, np.concatenate([gamma, Ddot_qd[m:]]))
             self.close(ev("transformed_bias", q=q, qd=qd, p=p)[0],
                        np.linalg.inv(D).T @ (F - M @ np.linalg.inv(D) @ Ddot_qd), 1e-6)
+            g = law_inputs(rng, n, m)
+            x2, dx2 = ev("chart", q=q, qd=qd, p=p)
+            self.laws_against_numpy(ev, q, qd, p, g, M, F, J, gamma, D, np.concatenate([gamma, Ddot_qd[m:]]),
+                                    x2, dx2, tol=1e-6)  # Ddot_qd by central differences
 
 
 class Expressions(Checks):

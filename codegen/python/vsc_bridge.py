@@ -9,8 +9,11 @@ systems", eq. (1)-(2),
 
 and optionally the free coordinates x2 = X2(q) of the transformation X = [phi; X2]
 of eq. (8)-(12). The script builds CasADi SX expressions for every requested
-function of the table in docs/BRIDGE.md, compiles each into a `casadi.Function` with
-common subexpression elimination and writes out its instruction tape. Derivatives
+function of the table in docs/BRIDGE.md (the model quantities and the control laws:
+the variable structure controllers of Theorem 1 and Theorem 2 and the computed torque
+controller of eq. 59), compiles each into a `casadi.Function` with common
+subexpression elimination and writes out its instruction tape. The laws are
+branch-free: the boundary layer saturation is fmin/fmax, never if_else. Derivatives
 are taken only by `jacobian` and `jtimes`; the linear algebra is unrolled by hand
 (LDL^T for symmetric positive definite matrices, Householder QR for dX/dq) so the
 tape is straight-line code without `inv`, `solve` or `pinv`.
@@ -75,7 +78,43 @@ BINARY = {
     "powf": ca.power,
 }
 
-GROUPS = ("q", "qd", "u", "p")
+GROUP_SHAPES = {
+    "q": lambda n, m, free: (n, 1),
+    "qd": lambda n, m, free: (n, 1),
+    "u": lambda n, m, free: (n, 1),
+    "p": None,  # one entry per declared parameter
+    "lambda": lambda n, m, free: (m, 1),
+    "q_d": lambda n, m, free: (n, 1),
+    "dq_d": lambda n, m, free: (n, 1),
+    "ddq_d": lambda n, m, free: (n, 1),
+    "x2_d": lambda n, m, free: (free, 1),
+    "dx2_d": lambda n, m, free: (free, 1),
+    "ddx2_d": lambda n, m, free: (free, 1),
+    "lambda_d": lambda n, m, free: (m, 1),
+    "integral": lambda n, m, free: (free, 1),
+    "c_q": lambda n, m, free: (n, 1),
+    "c_x2": lambda n, m, free: (free, 1),
+    "epsilon1": lambda n, m, free: (1, 1),
+    "epsilon2": lambda n, m, free: (1, 1),
+    "m_hat": lambda n, m, free: (n, n),
+    "n_hat": lambda n, m, free: (n, n),
+    "h_hat": lambda n, m, free: (n, 1),
+    "w_hat": lambda n, m, free: (free, 1),
+    "g_f": lambda n, m, free: (m, m),
+    "g_v": lambda n, m, free: (free, 1),
+    "g_d": lambda n, m, free: (free, 1),
+    "surface": lambda n, m, free: (1, 1),
+}
+"""Input group -> (n, m, P = n - m) -> (rows, cols) of its symbol (docs/BRIDGE.md).
+
+Matrix groups are `SX.sym(name, rows, cols)`: their nonzeros, and so the `nonzero` of
+OP_INPUT, are column-major, nonzero k being entry (k % rows, k // rows).
+"""
+
+GROUPS = tuple(GROUP_SHAPES)
+
+EPSILON_FLOOR = 1e-30
+"""Lower bound of the boundary layer width epsilon_i (normal in f32 as well)."""
 
 OP_NAMES = {}
 for _name in sorted(n for n in dir(ca) if n.startswith("OP_")):
@@ -306,6 +345,10 @@ class Plant:
             raise BridgeError("`constraint` must have at least one row")
         self.m = len(constraint)
         self.phi = column([to_sx(e, symbols, f"constraint[{i}]") for i, e in enumerate(constraint)])
+        free = max(n - self.m, 0)  # a wrong count is reported by the diagnostics
+        for group, shape in GROUP_SHAPES.items():
+            if group not in self.groups:
+                self.groups[group] = ca.SX.sym(group, *shape(n, self.m, free))
         tangent = request.get("tangent")
         if tangent is None:
             self.X2 = None
@@ -398,6 +441,105 @@ class Plant:
         """F_bar = T^T (F + M T' x'), eq. (12)."""
         return ca.mtimes(self.T.T, self.F + ca.mtimes(self.M, self.Tdot_xdot))
 
+    def e1t(self, x):
+        """E1^T x = [x; 0] for an m-vector x."""
+        return ca.vertcat(x, ca.SX(self.n - self.m, 1))
+
+    def transformed_law(self, u_n):
+        """u = D^T T^T u for the transformed model's law, eq. (35) and (59):
+
+            T^T u = E1^T G_f (lambda - lambda_d) - E1^T lambda_d + F_bar0 + M_bar0 E2^T u_N,
+
+        with T^T J^T = E1^T (J T = E1, so E1^T G_f E1 T^T J^T = E1^T G_f), F_bar0 and
+        M_bar0 the model at the parameters `p`, and T^-T = D^T (no inversion).
+        """
+        g = self.groups
+        lam, lam_d = g["lambda"], g["lambda_d"]
+        t_t_u = (self.e1t(ca.mtimes(g["g_f"], lam - lam_d)) - self.e1t(lam_d) + self.F_bar
+                 + ca.mtimes(self.M_bar[:, self.m:], u_n))
+        return ca.mtimes(self.D.T, t_t_u)
+
+    @cached_property
+    def ns_vsc(self):
+        """u = K^+ R of Theorem 1, eq. (14)-(32), with the boundary layer of eq. (29)-(30):
+
+            S = C e + e',  b = C e' - q_d'',  e = q - q_d,  C = diag(c_q),
+            R = -M0 b + H0 - S o (N_hat 1) / 2 - sat(S / eps) o (M_hat |b| + H_hat)
+
+        (eq. 27-28: the dotted M, H, N there are the bounds M_hat, H_hat, N_hat of eq. 21;
+        M0 = M(q), H0 = H(q, q') at the parameters `p`). See `boundary_layer` for eps and
+        the sgn limit epsilon1 = epsilon2 = 0. K u = P_range(K) R: only the part of R in
+        range(K) is realised.
+        """
+        g = self.groups
+        e, de, c = self.q - g["q_d"], self.qd - g["dq_d"], g["c_q"]
+        s = c * e + de
+        b = c * de - g["ddq_d"]
+        sat = boundary_layer(s, e, g["epsilon1"], g["epsilon2"])
+        r = (-ca.mtimes(self.M, b) + self.H - s * ca.sum2(g["n_hat"]) / 2
+             - sat * (ca.mtimes(g["m_hat"], ca.fabs(b)) + g["h_hat"]))
+        return ca.mtimes(self.K_pinv, r)
+
+    @cached_property
+    def t_vsc(self):
+        """u of Theorem 2 / Corollary 3, eq. (35) with u_N of eq. (43)-(47) or (64)-(66).
+
+        With e = x2 - x2_d, e' = x2' - x2_d', iota = `surface` (0 proportional, 1 integral),
+        k = 1 + iota and C = diag(c_x2):
+
+            S   = e' + k C e + iota C^2 integral,
+            u_N = x2_d'' - k C e' - iota C^2 e - W_hat o sat(S / eps),
+
+        i.e. eq. (64)-(66) for iota = 0 and eq. (43)-(47) for iota = 1, selected by
+        multiplication so that the law stays branch-free.
+        """
+        g = self.groups
+        e, de, c, iota = self.X2 - g["x2_d"], self.x2dot - g["dx2_d"], g["c_x2"], g["surface"]
+        k, c2 = 1 + iota, c * c
+        s = de + k * c * e + iota * c2 * g["integral"]
+        sat = boundary_layer(s, e, g["epsilon1"], g["epsilon2"])
+        u_n = g["ddx2_d"] - k * c * de - iota * c2 * e - g["w_hat"] * sat
+        return self.transformed_law(u_n)
+
+    @cached_property
+    def ctc(self):
+        """u of the computed torque controller, eq. (59) with the force term of eq. (35):
+
+            T^T u = M_bar0 E2^T v - E1^T lambda_d + F_bar0 + E1^T G_f (lambda - lambda_d),
+            v = x2_d'' + G_v (x2_d' - x2') + G_d (x2_d - x2),  G_v, G_d diagonal.
+        """
+        g = self.groups
+        v = g["ddx2_d"] + g["g_v"] * (g["dx2_d"] - self.x2dot) + g["g_d"] * (g["x2_d"] - self.X2)
+        return self.transformed_law(v)
+
+    @cached_property
+    def t_vsc_force_sensitivity(self):
+        """B = du/dlambda of `t_vsc` (= D^T E1^T G_f): the law is u = u0 + B lambda."""
+        return ca.jacobian(self.t_vsc, self.groups["lambda"])
+
+    @cached_property
+    def ctc_force_sensitivity(self):
+        """B = du/dlambda of `ctc` (= D^T E1^T G_f): the law is u = u0 + B lambda."""
+        return ca.jacobian(self.ctc, self.groups["lambda"])
+
+
+def boundary_layer(s, e, eps1, eps2):
+    """sat(S_i / eps_i) of eq. (29)-(30), branch-free:
+
+        eps_i = fmax(fmax(epsilon1, epsilon2 |e_i|), 1e-30),  sat(z) = fmin(1, fmax(-1, z)).
+
+    The floor EPSILON_FLOOR = 1e-30 makes epsilon1 = epsilon2 = 0 the pure sgn law of
+    eq. (17)-(28) with sgn(0) = 0: S / 1e-30 saturates to +-1 (for |S| >= 1e-30, and an
+    overflow to +-inf saturates too) and 0 / 1e-30 = 0, with no division by zero. Keep
+    it: without it epsilon1 = epsilon2 = 0 would give 0 / 0 = NaN on the surface.
+    """
+    eps = ca.fmax(ca.fmax(eps1, eps2 * ca.fabs(e)), EPSILON_FLOOR)
+    return ca.fmin(1, ca.fmax(-1, s / eps))
+
+
+T_VSC_INPUTS = ("q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "integral", "c_x2", "epsilon1",
+                "epsilon2", "w_hat", "g_f", "surface", "p")
+CTC_INPUTS = ("q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "g_v", "g_d", "g_f", "p")
 
 FUNCTIONS = {
     "inertia": (("q", "p"), (("M", "M"),), False),
@@ -413,6 +555,12 @@ FUNCTIONS = {
     "transform": (("q", "p"), (("T", "T"),), True),
     "transformed_inertia": (("q", "p"), (("M_bar", "M_bar"),), True),
     "transformed_bias": (("q", "qd", "p"), (("F_bar", "F_bar"),), True),
+    "ns_vsc": (("q", "qd", "q_d", "dq_d", "ddq_d", "c_q", "epsilon1", "epsilon2", "m_hat", "n_hat", "h_hat",
+                "p"), (("u", "ns_vsc"),), False),
+    "t_vsc": (T_VSC_INPUTS, (("u", "t_vsc"),), True),
+    "t_vsc_force_sensitivity": (T_VSC_INPUTS, (("B", "t_vsc_force_sensitivity"),), True),
+    "ctc": (CTC_INPUTS, (("u", "ctc"),), True),
+    "ctc_force_sensitivity": (CTC_INPUTS, (("B", "ctc_force_sensitivity"),), True),
 }
 """name -> (input groups it needs, ((output name, Plant attribute), ...), needs tangent)."""
 

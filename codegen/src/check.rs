@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use proc_macro2::{Ident, TokenStream};
 use syn::Error;
 
-use crate::emit::RESERVED_PREFIXES;
+use crate::emit;
 use crate::spec::{Entry, FieldName, PlantSpec};
 
 /// What a declared name stands for.
@@ -97,25 +97,15 @@ fn declared_names(spec: &PlantSpec, errors: &mut Errors) -> BTreeMap<String, Kin
             ));
             continue;
         }
-        if let Some(prefix) = reserved(&text) {
+        if let Some(why) = emit::reserved(&text) {
             errors.push(Error::new(
                 name.span(),
-                format!(
-                    "the name `{text}` is reserved for generated code (`{prefix}` followed by digits); rename it"
-                ),
+                format!("the name `{text}` is reserved for generated code ({why}); rename it"),
             ));
         }
         names.insert(text, kind);
     }
     names
-}
-
-/// The reserved prefix `name` uses, if it is a generated name like `w12` or `u1`.
-fn reserved(name: &str) -> Option<&'static str> {
-    RESERVED_PREFIXES.iter().copied().find(|prefix| {
-        name.strip_prefix(prefix)
-            .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
-    })
 }
 
 fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {

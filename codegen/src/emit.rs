@@ -13,60 +13,89 @@ use std::collections::BTreeSet;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::items::{Input, Item, Size};
+use crate::items::{Argument, Gains, Input, Item, Shape, Size, Trait};
 use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
 use crate::tape::{Op, Operand, Program};
 
-/// Prefixes of generated local names; a user name that is one of them followed by
-/// digits would collide.
-pub const RESERVED_PREFIXES: &[&str] = &["w", "u"];
+/// Why a declared `name` would collide with a generated local name, if it would: the
+/// temporaries `w<k>` and the entries of the law inputs (`u_1`, `lambda_d_2`,
+/// `m_hat_1_2`, `epsilon1`, ...).
+pub fn reserved(name: &str) -> Option<String> {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if name.strip_prefix('w').is_some_and(digits) {
+        return Some("temporaries are named w<k>".to_string());
+    }
+    Input::ALL.into_iter().find_map(|group| {
+        let prefix = group.local_prefix()?;
+        let matches = match group.shape() {
+            Shape::Scalar => name == prefix,
+            _ => name
+                .strip_prefix(prefix)
+                .and_then(|rest| rest.strip_prefix('_'))
+                .is_some_and(|rest| rest.split('_').all(digits) && rest.split('_').count() <= 2),
+        };
+        matches.then(|| match group.shape() {
+            Shape::Scalar => format!("`{prefix}` is an input of the control laws"),
+            _ => format!(
+                "the entries of the law input `{}` are named {prefix}_<k>",
+                group.group()
+            ),
+        })
+    })
+}
 
-/// The generated struct, `Default`, and every trait impl.
+/// The generated struct, `Default`, `Parameters`, every trait impl and the raw model.
 pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
     let definition = definition(spec);
-    let name = &spec.name;
-    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
-    let methods = |transformed: bool| {
-        programs
+    let parameters = parameters_impl(spec);
+    let impls = Trait::ALL.into_iter().filter_map(|belongs_to| {
+        let methods: Vec<TokenStream> = programs
             .iter()
-            .filter(|(item, _)| item.transformed == transformed)
+            .filter(|(item, _)| item.belongs_to == belongs_to)
             .map(|(item, program)| method(spec, item, program))
-            .collect::<Vec<_>>()
-    };
-    let plant_methods = methods(false);
+            .collect();
+        (!methods.is_empty()).then(|| trait_impl(spec, belongs_to, &methods))
+    });
     let raw = raw_model(spec);
-    let transformed = spec.tangent.as_ref().map(|tangent| {
-        let transformed_methods = methods(true);
-        let raw_tangent = raw_vector(spec, &tangent.value, false);
+    let raw_tangent = spec.tangent.as_ref().map(|tangent| {
+        let name = &spec.name;
+        let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+        let body = raw_vector(spec, &tangent.value, false);
         quote! {
-            #[automatically_derived]
-            impl<R: ::vsc::Real> ::vsc::TransformedPlant<R, #n, #m, #p> for #name<R> {
-                #(#transformed_methods)*
-            }
-
             #[automatically_derived]
             impl<R: ::vsc::Real> ::vsc::RawTangent<#n, #m, #p> for #name<R> {
                 #[inline]
                 fn raw_tangent<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [S; #p] {
-                    #raw_tangent
+                    #body
                 }
             }
         }
     });
-    let parameters = parameters_impl(spec);
     quote! {
         #definition
-
         #parameters
-
-        #[automatically_derived]
-        impl<R: ::vsc::Real> ::vsc::Plant<R, #n, #m> for #name<R> {
-            #(#plant_methods)*
-        }
-
+        #(#impls)*
         #raw
+        #raw_tangent
+    }
+}
 
-        #transformed
+/// `impl<R: Real> Trait<R, ...> for Name<R> { methods }`.
+fn trait_impl(spec: &PlantSpec, belongs_to: Trait, methods: &[TokenStream]) -> TokenStream {
+    let name = &spec.name;
+    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+    let path = match belongs_to {
+        Trait::Plant => quote!(::vsc::Plant<R, #n, #m>),
+        Trait::TransformedPlant => quote!(::vsc::TransformedPlant<R, #n, #m, #p>),
+        Trait::NsVsc => quote!(::vsc::NsVsc<R, #n, #m>),
+        Trait::TVsc => quote!(::vsc::TVsc<R, #n, #m, #p>),
+        Trait::Ctc => quote!(::vsc::Ctc<R, #n, #m, #p>),
+    };
+    quote! {
+        #[automatically_derived]
+        impl<R: ::vsc::Real> #path for #name<R> {
+            #(#methods)*
+        }
     }
 }
 
@@ -185,15 +214,7 @@ fn size(spec: &PlantSpec, size: Size) -> usize {
 fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let name = format_ident!("{}", item.name);
     let doc = format!(" {}", item.doc);
-    let n = count(spec.n());
-    let arguments = item
-        .inputs
-        .iter()
-        .filter(|input| **input != Input::P)
-        .map(|input| {
-            let argument = format_ident!("{}", input.group());
-            quote!(#argument: &::vsc::__private::SVector<R, #n>)
-        });
+    let arguments = arguments(spec, item);
     let returns = item.outputs.iter().map(|output| {
         let rows = count(size(spec, output.rows));
         match output.cols {
@@ -263,13 +284,82 @@ fn temp(k: usize) -> Ident {
     format_ident!("w{}", k)
 }
 
-/// The local name of entry `index` of the item's input number `input`.
+/// The local name of entry `index` (in CasADi's column-major nonzero order) of the
+/// item's input number `input`.
 fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usize) -> Ident {
-    match item.inputs.get(input) {
-        Some(Input::Q) => spec.coordinates.value[index].clone(),
-        Some(Input::Qd) => spec.velocities.value[index].clone(),
-        Some(Input::P) => spec.parameters.value[index].name.clone(),
-        Some(Input::U) | None => format_ident!("u{}", index + 1),
+    let Some(&group) = item.inputs.get(input) else {
+        return format_ident!("w{}", index);
+    };
+    match (group, group.local_prefix(), group.shape()) {
+        (Input::Q, ..) => spec.coordinates.value[index].clone(),
+        (Input::Qd, ..) => spec.velocities.value[index].clone(),
+        (Input::P, ..) => spec.parameters.value[index].name.clone(),
+        (_, Some(prefix), Shape::Scalar) => format_ident!("{}", prefix),
+        (_, Some(prefix), Shape::Matrix(rows, _)) => {
+            let rows = size(spec, rows).max(1);
+            format_ident!("{}_{}_{}", prefix, index % rows + 1, index / rows + 1)
+        }
+        (_, Some(prefix), _) => format_ident!("{}_{}", prefix, index + 1),
+        (_, None, _) => format_ident!("w{}", index),
+    }
+}
+
+/// The method's arguments after `&self`, in [`Argument`] order.
+fn arguments(spec: &PlantSpec, item: &Item) -> Vec<TokenStream> {
+    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+    let mut needed: Vec<Argument> = item.inputs.iter().map(|i| i.argument()).collect();
+    needed.sort();
+    needed.dedup();
+    let reference_size = if item.inputs.contains(&Input::QDesired) {
+        n.clone()
+    } else {
+        p.clone()
+    };
+    needed
+        .into_iter()
+        .filter_map(|argument| match argument {
+            Argument::Q => Some(quote!(q: &::vsc::__private::SVector<R, #n>)),
+            Argument::Qd => Some(quote!(qd: &::vsc::__private::SVector<R, #n>)),
+            Argument::U => Some(quote!(u: &::vsc::__private::SVector<R, #n>)),
+            Argument::Lambda => Some(quote!(lambda: &::vsc::__private::SVector<R, #m>)),
+            Argument::Reference => {
+                Some(quote!(reference: &::vsc::ReferenceSample<R, #reference_size, #m>))
+            }
+            Argument::Integral => Some(quote!(integral: &::vsc::__private::SVector<R, #p>)),
+            Argument::Gains => item.gains.map(|gains| match gains {
+                Gains::NsVsc => quote!(gains: &::vsc::NsVscGains<R, #n>),
+                Gains::TVsc => quote!(gains: &::vsc::TVscGains<R, #m, #p>),
+                Gains::Ctc => quote!(gains: &::vsc::CtcGains<R, #m, #p>),
+            }),
+            Argument::SelfParameters => None,
+        })
+        .collect()
+}
+
+/// Where the method reads input group `group` from.
+fn access(group: Input) -> TokenStream {
+    match group {
+        Input::Q => quote!(q.data.0),
+        Input::Qd => quote!(qd.data.0),
+        Input::U => quote!(u.data.0),
+        Input::P => quote!(*self),
+        Input::Lambda => quote!(lambda.data.0),
+        Input::QDesired | Input::X2Desired => quote!(reference.position.data.0),
+        Input::DqDesired | Input::Dx2Desired => quote!(reference.velocity.data.0),
+        Input::DdqDesired | Input::Ddx2Desired => quote!(reference.acceleration.data.0),
+        Input::LambdaDesired => quote!(reference.force.data.0),
+        Input::Integral => quote!(integral.data.0),
+        Input::JointSlope | Input::Slope => quote!(gains.c.data.0),
+        Input::Epsilon1 => quote!(gains.epsilon1),
+        Input::Epsilon2 => quote!(gains.epsilon2),
+        Input::MHat => quote!(gains.m_hat.data.0),
+        Input::NHat => quote!(gains.n_hat.data.0),
+        Input::HHat => quote!(gains.h_hat.data.0),
+        Input::WHat => quote!(gains.w_hat.data.0),
+        Input::Gf => quote!(gains.g_f.data.0),
+        Input::Gv => quote!(gains.g_v.data.0),
+        Input::Gd => quote!(gains.g_d.data.0),
+        Input::Surface => quote!(gains.surface.weight::<R>()),
     }
 }
 
@@ -337,12 +427,14 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     }
     let mut patterns = Vec::new();
     let mut values = Vec::new();
-    for (position, input) in item.inputs.iter().enumerate() {
-        let size = match input {
-            Input::P => spec.parameters.value.len(),
-            _ => spec.n(),
+    for (position, &group) in item.inputs.iter().enumerate() {
+        let (rows, cols) = match group.shape() {
+            Shape::Parameters => (spec.parameters.value.len(), 1),
+            Shape::Scalar => (1, 1),
+            Shape::Vector(rows) => (size(spec, rows), 1),
+            Shape::Matrix(rows, cols) => (size(spec, rows), size(spec, cols)),
         };
-        let names: Vec<Option<Ident>> = (0..size)
+        let names: Vec<Option<Ident>> = (0..rows * cols)
             .map(|index| {
                 used.contains(&(position, index))
                     .then(|| input_name(spec, item, position, index))
@@ -351,19 +443,25 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
         if names.iter().all(Option::is_none) {
             continue;
         }
-        if *input == Input::P {
-            let fields = names.iter().flatten();
-            patterns.push(quote!(Self { #(#fields,)* .. }));
-            values.push(quote!(*self));
-        } else {
-            let entries = names.iter().map(|name| match name {
-                Some(name) => quote!(#name),
-                None => quote!(_),
-            });
-            let argument = format_ident!("{}", input.group());
-            patterns.push(quote!([[#(#entries),*]]));
-            values.push(quote!(#argument.data.0));
-        }
+        let entry = |name: &Option<Ident>| match name {
+            Some(name) => quote!(#name),
+            None => quote!(_),
+        };
+        patterns.push(match group.shape() {
+            Shape::Parameters => {
+                let fields = names.iter().flatten();
+                quote!(Self { #(#fields,)* .. })
+            }
+            Shape::Scalar => entry(&names[0]),
+            Shape::Vector(_) | Shape::Matrix(..) => {
+                let columns = names.chunks(rows.max(1)).map(|column| {
+                    let entries = column.iter().map(entry);
+                    quote!([#(#entries),*])
+                });
+                quote!([#(#columns),*])
+            }
+        });
+        values.push(access(group));
     }
     if patterns.is_empty() {
         return TokenStream::new();

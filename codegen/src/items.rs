@@ -5,26 +5,253 @@
 /// A group of symbols a generated function takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Input {
-    /// Coordinates q (method argument `q`).
+    /// Coordinates q (argument `q`).
     Q,
-    /// Velocities q' (method argument `qd`).
+    /// Velocities q' (argument `qd`).
     Qd,
-    /// Generalized control input u (method argument `u`).
+    /// Generalized control input u (argument `u`).
     U,
     /// Parameters (the fields of `self`).
     P,
+    /// Measured contact force λ (argument `lambda`).
+    Lambda,
+    /// Desired joint position q_d (`reference.position`).
+    QDesired,
+    /// Desired joint velocity q_d' (`reference.velocity`).
+    DqDesired,
+    /// Desired joint acceleration q_d'' (`reference.acceleration`).
+    DdqDesired,
+    /// Desired free coordinates x2d (`reference.position`).
+    X2Desired,
+    /// Desired x2d' (`reference.velocity`).
+    Dx2Desired,
+    /// Desired x2d'' (`reference.acceleration`).
+    Ddx2Desired,
+    /// Desired contact force λ_d (`reference.force`).
+    LambdaDesired,
+    /// ∫(x2 − x2d) dt (argument `integral`).
+    Integral,
+    /// Sliding slopes C of Theorem 1 (`gains.c`, n entries).
+    JointSlope,
+    /// Sliding slopes C of Theorem 2 (`gains.c`, n − m entries).
+    Slope,
+    /// Boundary layer floor ε1 (`gains.epsilon1`).
+    Epsilon1,
+    /// Boundary layer growth ε2 (`gains.epsilon2`).
+    Epsilon2,
+    /// Bounds M̂ of eq. (21) (`gains.m_hat`).
+    MHat,
+    /// Bounds N̂ of eq. (21) (`gains.n_hat`).
+    NHat,
+    /// Bounds Ĥ of eq. (21) (`gains.h_hat`).
+    HHat,
+    /// Bounds Ŵ of eq. (38)-(39) (`gains.w_hat`).
+    WHat,
+    /// Force gain G_f (`gains.g_f`).
+    Gf,
+    /// CTC velocity gains G_v (`gains.g_v`).
+    Gv,
+    /// CTC position gains G_d (`gains.g_d`).
+    Gd,
+    /// Surface weight ι, 0 proportional, 1 integral (`gains.surface`).
+    Surface,
+}
+
+/// The shape of an input group.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// A column vector.
+    Vector(Size),
+    /// A matrix, rows x columns.
+    Matrix(Size, Size),
+    /// One number.
+    Scalar,
+    /// The plant's parameters.
+    Parameters,
+}
+
+/// The method argument an input group is read from, in the order arguments appear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Argument {
+    /// `q: &SVector<R, N>`
+    Q,
+    /// `qd: &SVector<R, N>`
+    Qd,
+    /// `u: &SVector<R, N>`
+    U,
+    /// `lambda: &SVector<R, M>`
+    Lambda,
+    /// `reference: &ReferenceSample<R, K, M>`
+    Reference,
+    /// `integral: &SVector<R, P>`
+    Integral,
+    /// `gains: &...Gains`
+    Gains,
+    /// `self`
+    SelfParameters,
 }
 
 impl Input {
-    /// The group's name in the bridge protocol, also the method argument's name.
+    /// Every input group.
+    pub const ALL: [Input; 25] = [
+        Input::Q,
+        Input::Qd,
+        Input::U,
+        Input::P,
+        Input::Lambda,
+        Input::QDesired,
+        Input::DqDesired,
+        Input::DdqDesired,
+        Input::X2Desired,
+        Input::Dx2Desired,
+        Input::Ddx2Desired,
+        Input::LambdaDesired,
+        Input::Integral,
+        Input::JointSlope,
+        Input::Slope,
+        Input::Epsilon1,
+        Input::Epsilon2,
+        Input::MHat,
+        Input::NHat,
+        Input::HHat,
+        Input::WHat,
+        Input::Gf,
+        Input::Gv,
+        Input::Gd,
+        Input::Surface,
+    ];
+
+    /// The group's name in the bridge protocol (docs/BRIDGE.md).
     pub fn group(self) -> &'static str {
         match self {
             Input::Q => "q",
             Input::Qd => "qd",
             Input::U => "u",
             Input::P => "p",
+            Input::Lambda => "lambda",
+            Input::QDesired => "q_d",
+            Input::DqDesired => "dq_d",
+            Input::DdqDesired => "ddq_d",
+            Input::X2Desired => "x2_d",
+            Input::Dx2Desired => "dx2_d",
+            Input::Ddx2Desired => "ddx2_d",
+            Input::LambdaDesired => "lambda_d",
+            Input::Integral => "integral",
+            Input::JointSlope => "c_q",
+            Input::Slope => "c_x2",
+            Input::Epsilon1 => "epsilon1",
+            Input::Epsilon2 => "epsilon2",
+            Input::MHat => "m_hat",
+            Input::NHat => "n_hat",
+            Input::HHat => "h_hat",
+            Input::WHat => "w_hat",
+            Input::Gf => "g_f",
+            Input::Gv => "g_v",
+            Input::Gd => "g_d",
+            Input::Surface => "surface",
         }
     }
+
+    /// The group's shape.
+    pub fn shape(self) -> Shape {
+        use Size::{M, N, P};
+        match self {
+            Input::P => Shape::Parameters,
+            Input::Q
+            | Input::Qd
+            | Input::U
+            | Input::QDesired
+            | Input::DqDesired
+            | Input::DdqDesired
+            | Input::JointSlope
+            | Input::HHat => Shape::Vector(N),
+            Input::Lambda | Input::LambdaDesired => Shape::Vector(M),
+            Input::X2Desired
+            | Input::Dx2Desired
+            | Input::Ddx2Desired
+            | Input::Integral
+            | Input::Slope
+            | Input::WHat
+            | Input::Gv
+            | Input::Gd => Shape::Vector(P),
+            Input::MHat | Input::NHat => Shape::Matrix(N, N),
+            Input::Gf => Shape::Matrix(M, M),
+            Input::Epsilon1 | Input::Epsilon2 | Input::Surface => Shape::Scalar,
+        }
+    }
+
+    /// The method argument the group is read from.
+    pub fn argument(self) -> Argument {
+        match self {
+            Input::Q => Argument::Q,
+            Input::Qd => Argument::Qd,
+            Input::U => Argument::U,
+            Input::P => Argument::SelfParameters,
+            Input::Lambda => Argument::Lambda,
+            Input::QDesired
+            | Input::DqDesired
+            | Input::DdqDesired
+            | Input::X2Desired
+            | Input::Dx2Desired
+            | Input::Ddx2Desired
+            | Input::LambdaDesired => Argument::Reference,
+            Input::Integral => Argument::Integral,
+            _ => Argument::Gains,
+        }
+    }
+
+    /// The prefix of the local names of the group's entries (`lambda_1`, `g_f_1_2`), or
+    /// the whole name of a scalar; `None` where the entries take declared names
+    /// (coordinates, velocities, parameters).
+    pub fn local_prefix(self) -> Option<&'static str> {
+        match self {
+            Input::Q | Input::Qd | Input::P => None,
+            Input::JointSlope | Input::Slope => Some("c"),
+            other => Some(other.group()),
+        }
+    }
+}
+
+/// The trait a generated item belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trait {
+    /// `vsc::Plant`
+    Plant,
+    /// `vsc::TransformedPlant`
+    TransformedPlant,
+    /// `vsc::NsVsc`
+    NsVsc,
+    /// `vsc::TVsc`
+    TVsc,
+    /// `vsc::Ctc`
+    Ctc,
+}
+
+impl Trait {
+    /// Every trait, in the order their impls are emitted.
+    pub const ALL: [Trait; 5] = [
+        Trait::Plant,
+        Trait::TransformedPlant,
+        Trait::NsVsc,
+        Trait::TVsc,
+        Trait::Ctc,
+    ];
+
+    /// Whether the trait needs the transformed model (a `tangent`).
+    pub fn needs_tangent(self) -> bool {
+        matches!(self, Trait::TransformedPlant | Trait::TVsc | Trait::Ctc)
+    }
+}
+
+/// The gains type a law takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Gains {
+    /// `vsc::NsVscGains<R, N>`
+    NsVsc,
+    /// `vsc::TVscGains<R, M, P>`
+    TVsc,
+    /// `vsc::CtcGains<R, M, P>`
+    Ctc,
 }
 
 /// A size, in terms of the plant's dimensions.
@@ -60,8 +287,10 @@ pub struct Item {
     pub inputs: &'static [Input],
     /// What it returns.
     pub outputs: &'static [Output],
-    /// Whether it belongs to the transformed model (needs `tangent`).
-    pub transformed: bool,
+    /// The trait it belongs to.
+    pub belongs_to: Trait,
+    /// The gains it takes, for a control law.
+    pub gains: Option<Gains>,
 }
 
 const fn vector(name: &'static str, rows: Size) -> Output {
@@ -80,7 +309,11 @@ const fn matrix(name: &'static str, rows: Size, cols: Size) -> Output {
     }
 }
 
-use Input::{P, Q, Qd, U};
+use Input::{
+    DdqDesired, Ddx2Desired, DqDesired, Dx2Desired, Epsilon1, Epsilon2, Gd, Gf, Gv, HHat, Integral,
+    JointSlope, Lambda, LambdaDesired, MHat, NHat, P, Q, QDesired, Qd, Slope, Surface, U, WHat,
+    X2Desired,
+};
 
 /// Every item, in the order it is emitted.
 pub const ITEMS: &[Item] = &[
@@ -89,97 +322,185 @@ pub const ITEMS: &[Item] = &[
         doc: "The inertia matrix M(q), eq. (1).",
         inputs: &[Q, P],
         outputs: &[matrix("M", Size::N, Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "bias",
         doc: "The bias F(q, q'), eq. (1).",
         inputs: &[Q, Qd, P],
         outputs: &[vector("F", Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "constraint",
         doc: "The constraint φ(q), eq. (2).",
         inputs: &[Q, P],
         outputs: &[vector("phi", Size::M)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "jacobian",
         doc: "The constraint Jacobian J(q) = ∂φ/∂q.",
         inputs: &[Q, P],
         outputs: &[matrix("J", Size::M, Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "jacobian_dot_qdot",
         doc: "γ = J'(q) q' = ∂(J q')/∂q · q', the velocity term of eq. (4).",
         inputs: &[Q, Qd, P],
         outputs: &[vector("gamma", Size::M)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "contact_force",
         doc: "The contact force λ = (J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (F − u) − J'q'), eq. (5).",
         inputs: &[Q, Qd, U, P],
         outputs: &[vector("lambda", Size::M)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "projector",
         doc: "The projector K = I − Jᵀ (J M⁻¹ Jᵀ)⁻¹ J M⁻¹, eq. (6).",
         inputs: &[Q, P],
         outputs: &[matrix("K", Size::N, Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "projector_pinv",
         doc: "The pseudo-inverse K⁺ of eq. (32) in closed form, (I − Jᵀ(JJᵀ)⁻¹J)(I − WJᵀ(JW²Jᵀ)⁻¹JW) with W = M⁻¹.",
         inputs: &[Q, P],
         outputs: &[matrix("K_pinv", Size::N, Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "reduced_bias",
         doc: "The reduced bias H = K F + Jᵀ (J M⁻¹ Jᵀ)⁻¹ J'q' of eq. (6), with M q'' + H = K u (eq. 7).",
         inputs: &[Q, Qd, P],
         outputs: &[vector("H", Size::N)],
-        transformed: false,
+        belongs_to: Trait::Plant,
+        gains: None,
     },
     Item {
         name: "chart",
         doc: "The free coordinates and their rates (x2, x2') = (X2(q), ∂X2/∂q · q'), eq. (8)-(10).",
         inputs: &[Q, Qd, P],
         outputs: &[vector("x2", Size::P), vector("dx2", Size::P)],
-        transformed: true,
+        belongs_to: Trait::TransformedPlant,
+        gains: None,
     },
     Item {
         name: "transform",
         doc: "The transformation T = (∂X/∂q)⁻¹ for X = [φ; X2], eq. (11).",
         inputs: &[Q, P],
         outputs: &[matrix("T", Size::N, Size::N)],
-        transformed: true,
+        belongs_to: Trait::TransformedPlant,
+        gains: None,
     },
     Item {
         name: "transformed_inertia",
         doc: "The transformed inertia M̄ = Tᵀ M T, eq. (11).",
         inputs: &[Q, P],
         outputs: &[matrix("M_bar", Size::N, Size::N)],
-        transformed: true,
+        belongs_to: Trait::TransformedPlant,
+        gains: None,
     },
     Item {
         name: "transformed_bias",
         doc: "The transformed bias F̄ = Tᵀ (F + M T'x'), eq. (12).",
         inputs: &[Q, Qd, P],
         outputs: &[vector("F_bar", Size::N)],
-        transformed: true,
+        belongs_to: Trait::TransformedPlant,
+        gains: None,
     },
+    Item {
+        name: "ns_vsc",
+        doc: "Theorem 1: u = K⁺ R with R of eq. (27), the boundary layer of eq. (29)-(30) and K⁺ of eq. (32).",
+        inputs: &[
+            Q, Qd, QDesired, DqDesired, DdqDesired, JointSlope, Epsilon1, Epsilon2, MHat, NHat,
+            HHat, P,
+        ],
+        outputs: &[vector("u", Size::N)],
+        belongs_to: Trait::NsVsc,
+        gains: Some(Gains::NsVsc),
+    },
+    Item {
+        name: "t_vsc",
+        doc: "Theorem 2 / Corollary 3: u = Dᵀ (Tᵀ u) with Tᵀ u of eq. (35) and u_N of eq. (47) (integral surface) or eq. (66) (proportional surface).",
+        inputs: T_VSC_INPUTS,
+        outputs: &[vector("u", Size::N)],
+        belongs_to: Trait::TVsc,
+        gains: Some(Gains::TVsc),
+    },
+    Item {
+        name: "t_vsc_force_sensitivity",
+        doc: "B = ∂u/∂λ of `t_vsc` (u = u0 + B λ), for the algebraic loop with the plant.",
+        inputs: T_VSC_INPUTS,
+        outputs: &[matrix("B", Size::N, Size::M)],
+        belongs_to: Trait::TVsc,
+        gains: Some(Gains::TVsc),
+    },
+    Item {
+        name: "ctc",
+        doc: "McClamroch and Wang's computed torque controller: u = Dᵀ (Tᵀ u) with Tᵀ u of eq. (59).",
+        inputs: CTC_INPUTS,
+        outputs: &[vector("u", Size::N)],
+        belongs_to: Trait::Ctc,
+        gains: Some(Gains::Ctc),
+    },
+    Item {
+        name: "ctc_force_sensitivity",
+        doc: "B = ∂u/∂λ of `ctc` (u = u0 + B λ), for the algebraic loop with the plant.",
+        inputs: CTC_INPUTS,
+        outputs: &[matrix("B", Size::N, Size::M)],
+        belongs_to: Trait::Ctc,
+        gains: Some(Gains::Ctc),
+    },
+];
+
+const T_VSC_INPUTS: &[Input] = &[
+    Q,
+    Qd,
+    Lambda,
+    X2Desired,
+    Dx2Desired,
+    Ddx2Desired,
+    LambdaDesired,
+    Integral,
+    Slope,
+    Epsilon1,
+    Epsilon2,
+    WHat,
+    Gf,
+    Surface,
+    P,
+];
+
+const CTC_INPUTS: &[Input] = &[
+    Q,
+    Qd,
+    Lambda,
+    X2Desired,
+    Dx2Desired,
+    Ddx2Desired,
+    LambdaDesired,
+    Gv,
+    Gd,
+    Gf,
+    P,
 ];
 
 /// The items a plant gets: the transformed-model ones only with `tangent`.
 pub fn for_plant(has_tangent: bool) -> impl Iterator<Item = &'static Item> {
     ITEMS
         .iter()
-        .filter(move |item| has_tangent || !item.transformed)
+        .filter(move |item| has_tangent || !item.belongs_to.needs_tangent())
 }
