@@ -411,8 +411,10 @@ fn op(op: Op, args: &[TokenStream]) -> TokenStream {
     }
 }
 
-/// Binds the inputs the program reads in one `let`, so that a user name can never
-/// shadow an argument before it is read; unused entries are `_`.
+/// Binds the inputs the program reads; unused entries are `_`. The law inputs, whose
+/// local names are reserved (`lambda_1`, ...), get one `let` each; the declared names
+/// (coordinates, velocities, parameters) come last in one `let`, so that a declared
+/// name equal to an argument (`q`, `gains`, ...) cannot shadow it before it is read.
 fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let mut used = BTreeSet::new();
     let operands = program
@@ -427,6 +429,7 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     }
     let mut patterns = Vec::new();
     let mut values = Vec::new();
+    let mut reserved = Vec::new();
     for (position, &group) in item.inputs.iter().enumerate() {
         let (rows, cols) = match group.shape() {
             Shape::Parameters => (spec.parameters.value.len(), 1),
@@ -462,13 +465,19 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
             }
         });
         values.push(access(group));
+        if group.local_prefix().is_some() {
+            let (pattern, value) = (patterns.pop(), values.pop());
+            reserved.push(quote!(let #pattern = #value;));
+        }
     }
-    if patterns.is_empty() {
-        return TokenStream::new();
+    let declared = (!patterns.is_empty()).then(|| {
+        let (pattern, value) = (tuple(patterns), tuple(values));
+        quote!(let #pattern = #value;)
+    });
+    quote! {
+        #(#reserved)*
+        #declared
     }
-    let pattern = tuple(patterns);
-    let value = tuple(values);
-    quote!(let #pattern = #value;)
 }
 
 /// A float literal that reads back as exactly `value`.
