@@ -53,6 +53,7 @@
 //! assert!((plant.jacobian_dot_qdot(&q, &qd)[0] - 2.0).abs() < 1e-15);
 //! ```
 
+mod laws;
 mod scalar;
 mod svd;
 #[cfg(test)]

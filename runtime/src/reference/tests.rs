@@ -73,10 +73,10 @@ fn inverse(a: DMatrix<f64>) -> DMatrix<f64> {
 /// The paper's example, eq. (52)-(54): `M = diag(α, β)`,
 /// `F = [10 q1 q2, −80 γ q2² q2']`, `φ = q1 − q2²`, `X2 = q2`.
 #[derive(Debug)]
-struct Paper {
-    alpha: f64,
-    beta: f64,
-    gamma: f64,
+pub(super) struct Paper {
+    pub(super) alpha: f64,
+    pub(super) beta: f64,
+    pub(super) gamma: f64,
 }
 
 impl RawModel<2, 1> for Paper {
@@ -107,7 +107,7 @@ impl RawTangent<2, 1, 1> for Paper {
 /// A point on the unit sphere, `φ = |q|² − 1`, `X2 = (q1, q2)`, with a coupled,
 /// configuration-dependent inertia (symmetric and diagonally dominant for `|q3| ≤ 1`)
 /// and a bias that uses every operation of [`ModelScalar`].
-struct Sphere;
+pub(super) struct Sphere;
 
 impl RawModel<3, 1> for Sphere {
     fn raw_inertia<S: ModelScalar>(&self, q: [S; 3]) -> [[S; 3]; 3] {
@@ -146,7 +146,7 @@ impl RawTangent<3, 1, 2> for Sphere {
 
 /// Two constraints on three coordinates: `φ = [q1 + q2 + q3 − 1, q1 q2 − q3²]`,
 /// `X2 = q3`, constant non-diagonal inertia.
-struct TwoConstraints;
+pub(super) struct TwoConstraints;
 
 impl RawModel<3, 2> for TwoConstraints {
     fn raw_inertia<S: ModelScalar>(&self, _q: [S; 3]) -> [[S; 3]; 3] {
