@@ -12,7 +12,8 @@ pub struct CtcGains<R: Real, const M: usize, const P: usize> {
     pub g_v: SVector<R, P>,
     /// Position gains G_d (diagonal), eq. (59).
     pub g_d: SVector<R, P>,
-    /// The force feedback gain G_f (m x m), eq. (59).
+    /// The force feedback gain G_f (m x m, symmetric, non-negative definite, so that
+    /// `I + G_f` is invertible and the closed loop determines λ), eq. (59).
     pub g_f: SMatrix<R, M, M>,
 }
 

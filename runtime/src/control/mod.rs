@@ -11,3 +11,9 @@ pub use ctc::{Ctc, CtcController, CtcGains};
 pub use ns_vsc::{NsVsc, NsVscController, NsVscGains};
 pub use t_vsc::{Surface, TVsc, TVscController, TVscGains};
 pub use trajectory::{PaperTrajectory, ReferenceSample, Trajectory};
+
+/// The floor of the boundary layer width: the laws use
+/// `sat(s_i / max(ε1, ε2 |e_i|, BOUNDARY_LAYER_FLOOR))`. It changes nothing for
+/// `ε1 > 0` and makes `ε1 = ε2 = 0` exactly the pure `sgn` law with sgn(0) = 0
+/// (`s / 1e-30` saturates to ±1, and `0 / 1e-30 = 0`), without a branch.
+pub const BOUNDARY_LAYER_FLOOR: f64 = 1e-30;

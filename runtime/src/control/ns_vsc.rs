@@ -10,10 +10,11 @@ use crate::{Plant, Real};
 pub struct NsVscGains<R: Real, const N: usize> {
     /// The sliding surface slopes C = diag(c_i > 0) of eq. (14).
     pub c: SVector<R, N>,
-    /// The boundary layer floor ε1 > 0 of eq. (29).
+    /// The boundary layer floor ε1 > 0 of eq. (29) (or 0, with ε2 = 0, for `sgn`).
     pub epsilon1: R,
     /// The boundary layer growth ε2 ≥ 0 of eq. (29): ε_i = max(ε1, ε2 |e_i|).
-    /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (27).
+    /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (27) (see
+    /// [`BOUNDARY_LAYER_FLOOR`](super::BOUNDARY_LAYER_FLOOR)).
     pub epsilon2: R,
     /// Bounds M̂_ij > |ΔM_ij| of eq. (21).
     pub m_hat: SMatrix<R, N, N>,

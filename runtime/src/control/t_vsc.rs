@@ -32,10 +32,11 @@ impl Surface {
 pub struct TVscGains<R: Real, const M: usize, const P: usize> {
     /// The sliding surface slopes C = diag(c_i > 0) of eq. (43) or (64).
     pub c: SVector<R, P>,
-    /// The boundary layer floor ε1 > 0 of eq. (29).
+    /// The boundary layer floor ε1 > 0 of eq. (29) (or 0, with ε2 = 0, for `sgn`).
     pub epsilon1: R,
     /// The boundary layer growth ε2 ≥ 0: ε_i = max(ε1, ε2 |x2_i − x2d_i|).
-    /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (45).
+    /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (45) (see
+    /// [`BOUNDARY_LAYER_FLOOR`](super::BOUNDARY_LAYER_FLOOR)).
     pub epsilon2: R,
     /// The switching bounds Ŵ_i > |W_i| of eq. (38)-(39) (and Corollary 3).
     pub w_hat: SVector<R, P>,

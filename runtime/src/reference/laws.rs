@@ -15,11 +15,7 @@ use crate::{
     TVscGains, TransformedPlant,
 };
 
-/// The smallest boundary layer width: `ε_i = max(max(ε1, ε2 |e_i|), EPSILON_FLOOR)`.
-///
-/// With `ε1 = ε2 = 0` (the `sgn` law of eq. 27 and 45) `sat(s/ε)` is then `sign(s)` for
-/// every `|s| ≥ 1e-30`, and exactly 0 at `s = 0`, instead of a division by zero.
-const EPSILON_FLOOR: f64 = 1e-30;
+use crate::control::BOUNDARY_LAYER_FLOOR as EPSILON_FLOOR;
 
 /// The saturation function of eq. (30), `sat(z) = min(1, max(−1, z))`.
 #[expect(
