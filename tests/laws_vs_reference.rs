@@ -232,6 +232,36 @@ fn transformed_laws_agree<P, const N: usize, const M: usize, const K: usize>(
         1.0,
         "B of ctc",
     );
+    // B is the Jacobian of the generated u in λ: u is affine in λ, so a central
+    // difference is exact up to rounding.
+    let h = 1e-3;
+    let difference = |law: &dyn Fn(&SVector<f64, M>) -> SVector<f64, N>| {
+        SMatrix::<f64, N, M>::from_fn(|i, j| {
+            let mut up = lambda;
+            let mut down = lambda;
+            up[j] += h;
+            down[j] -= h;
+            (law(&up)[i] - law(&down)[i]) / (2.0 * h)
+        })
+    };
+    let t_vsc = |l: &SVector<f64, M>| g.t_vsc(q, qd, l, &reference, &integral, &gains);
+    let b = g.t_vsc_force_sensitivity(q, qd, &lambda, &reference, &integral, &gains);
+    assert_close(
+        &difference(&t_vsc),
+        &b,
+        1e-7,
+        1.0,
+        "B of t_vsc by differences",
+    );
+    let ctc_law = |l: &SVector<f64, M>| g.ctc(q, qd, l, &reference, &ctc);
+    let b = g.ctc_force_sensitivity(q, qd, &lambda, &reference, &ctc);
+    assert_close(
+        &difference(&ctc_law),
+        &b,
+        1e-7,
+        1.0,
+        "B of ctc by differences",
+    );
 }
 
 fn nonsingular_law_agrees<P, const N: usize, const M: usize>(s: &Sample<P, N>, draw: &Draw)
