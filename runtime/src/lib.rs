@@ -8,7 +8,11 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+#[cfg(feature = "std")]
+pub mod bounds;
 pub mod control;
+#[cfg(feature = "std")]
+mod dense;
 mod parameters;
 mod plant;
 mod raw;

@@ -173,11 +173,7 @@ fn solve<const R: usize, const C: usize>(
     b: &SMatrix<f64, R, C>,
     what: &str,
 ) -> SMatrix<f64, R, C> {
-    let x = dynamic(a)
-        .lu()
-        .solve(&dynamic(b))
-        .unwrap_or_else(|| panic!("vsc reference: {what} is singular: {a}"));
-    SMatrix::from_column_slice(x.as_slice())
+    crate::dense::solve(a, b).unwrap_or_else(|| panic!("vsc reference: {what} is singular: {a}"))
 }
 
 /// The pieces of eq. (5)-(6) at one `q`: `J`, `J M⁻¹`, and `A = J M⁻¹ Jᵀ`.
