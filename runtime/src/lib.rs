@@ -19,6 +19,8 @@ mod raw;
 mod real;
 #[cfg(feature = "reference")]
 pub mod reference;
+#[cfg(feature = "sim")]
+pub mod sim;
 
 pub use control::{
     Ctc, CtcController, CtcGains, NsVsc, NsVscController, NsVscGains, PaperTrajectory,

@@ -1,0 +1,29 @@
+//! Closed-loop simulation of the true constrained plant (eq. 1-2, 48) under a control
+//! law that uses its own nominal model (feature `sim`).
+//!
+//! The plant is a generated plant instance with the "true" parameter values; the law
+//! ([`Law`]) holds its own nominal instance and never sees the true parameters. The
+//! constrained dynamics are solved in KKT form with Baumgarte drift control
+//! ([`kkt`]), and integrated with the Dormand-Prince 5(4) method of the
+//! [`ode_solvers`] crate (adaptive step, embedded error estimate, dense output on a
+//! fixed time grid): a well-kept, dependency-light implementation of the standard
+//! non-stiff integrator, which is what a boundary-layer controller with a smooth
+//! saturation needs.
+//!
+//! Two ways to close the loop ([`Mode`]):
+//!
+//! - **continuous**: the measured force is the instantaneous λ, and the algebraic loop
+//!   `u = u0 + B λ` is solved together with the plant (the paper's closed loop, eq.
+//!   62-63 and 67-68);
+//! - **sampled-data**: u is computed from the force reading at each control instant
+//!   and held for one control period, as a digital controller runs.
+
+mod kkt;
+mod laws;
+mod run;
+
+pub use kkt::{Acceleration, Baumgarte};
+pub use laws::{CtcLaw, Law, NsVscLaw, OpenLoop, TVscLaw};
+pub use run::{
+    Disturbance, Divergence, InvalidRun, Mode, Options, Run, Sample, friction, simulate,
+};
