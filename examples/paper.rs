@@ -1,13 +1,46 @@
-//! The paper's Example plant (eq. 52-54): every derived quantity at a state on the
-//! constraint manifold, from the generated code beside the numeric reference.
+//! The paper's Example (Section IV, eq. 52-68), reproduced.
 //!
 //! ```text
 //! cargo run --release --example paper
 //! ```
+//!
+//! 1. The plant of eq. (52)-(54), declared below with `vsc::plant!`: every derived
+//!    quantity at a state on the constraint, from the generated code beside the
+//!    numeric reference.
+//! 2. The closed loops of the computed torque controller (eq. 59-61) and the variable
+//!    structure controller on the transformed model (eq. 64-66), both with the nominal
+//!    model α = β = γ = 1, on three true plants: nominal (1, 1, 1), the paper's
+//!    (2, 2, 2) and low (0.1, 0.1, 0.1), in continuous mode (the paper's closed loop,
+//!    eq. 62-63 and 67-68). A table of the largest errors and inputs; one CSV per run
+//!    and the paper's Figs. 1-5 (the (2, 2, 2) case) in `target/vsc-paper/`.
+//! 3. The same table for a digital controller at 1 kHz (input and force reading held
+//!    for one period): with the paper's G_f = 100 every run diverges within a few
+//!    periods, since a force read one period late makes the force loop
+//!    λ(k+1) − λ* = −G_f (λ(k) − λ*); then again with G_f = 0.5.
+
+#[path = "common/csv.rs"]
+mod csv;
+#[path = "common/output.rs"]
+mod output;
+#[path = "common/paper_example.rs"]
+mod paper_example;
+#[path = "common/plot.rs"]
+mod plot;
+#[path = "common/table.rs"]
+mod table;
+
+use std::error::Error;
+use std::path::Path;
+use std::time::{Duration, Instant};
 
 use vsc::nalgebra::{SMatrix, Vector2};
 use vsc::reference::Reference;
+use vsc::sim::{Mode, Run};
 use vsc::{Plant, TransformedPlant};
+
+use paper_example::{Controller, Metrics, PAPER_FORCE_GAIN, reference};
+use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
+use table::{Table, sci};
 
 vsc::plant! {
     /// The second order system of the paper's Example, eq. (52)-(54).
@@ -22,39 +55,249 @@ vsc::plant! {
     }
 }
 
-/// `[a, b; c, d]`, rows separated by `;`.
-fn show<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> String {
-    let rows: Vec<String> = (0..R)
-        .map(|i| {
-            (0..C)
-                .map(|j| format!("{:.6}", m[(i, j)]))
-                .collect::<Vec<_>>()
-                .join(", ")
-        })
-        .collect();
-    format!("[{}]", rows.join("; "))
+/// A set of true parameters (α, β, γ), named as in the file names.
+#[derive(Clone, Copy)]
+struct Case {
+    name: &'static str,
+    value: f64,
 }
 
-/// One line of the table: the generated value, the reference's, and their largest
-/// difference relative to the larger entry.
-fn row<const R: usize, const C: usize>(
-    name: &str,
-    generated: SMatrix<f64, R, C>,
-    reference: SMatrix<f64, R, C>,
-) {
-    let scale = generated
-        .amax()
-        .max(reference.amax())
-        .max(f64::MIN_POSITIVE);
-    let difference = (generated - reference).amax() / scale;
-    println!(
-        "{name:<22} {:<44} {:<44} {difference:.1e}",
-        show(&generated),
-        show(&reference)
+impl Case {
+    /// Nominal (1, 1, 1), the paper's (2, 2, 2), low (0.1, 0.1, 0.1).
+    const ALL: [Self; 3] = [
+        Self::new("nominal", 1.0),
+        Self::new("paper", 2.0),
+        Self::new("low", 0.1),
+    ];
+
+    const fn new(name: &'static str, value: f64) -> Self {
+        Self { name, value }
+    }
+
+    /// The true plant: α = β = γ = `value`.
+    fn truth(self) -> PaperPlant {
+        PaperPlant {
+            alpha: self.value,
+            beta: self.value,
+            gamma: self.value,
+        }
+    }
+}
+
+/// One closed-loop run and how long its `simulate` call took.
+struct Outcome {
+    case: Case,
+    controller: Controller,
+    run: Run<2, 1>,
+    elapsed: Duration,
+}
+
+/// A force feedback gain under which the sampled-data loop is stable (|G_f| < 1).
+const SAMPLED_FORCE_GAIN: f64 = 0.5;
+
+fn main() -> Result<(), Box<dyn Error>> {
+    print_derived_quantities();
+    output::register_figure_font()?;
+    let dir = output::output_dir("vsc-paper")?;
+
+    println!("\nClosed loop, continuous (the measured force is the instantaneous λ):\n");
+    let continuous = run_all(Mode::Continuous, PAPER_FORCE_GAIN)?;
+    print!("{}", table(&continuous));
+    for o in &continuous {
+        let name = format!("{}-{}.csv", o.controller.name(), o.case.name);
+        csv::write_run(&dir.join(name), &o.run)?;
+    }
+    let on_paper_case = |c: Controller| {
+        continuous
+            .iter()
+            .find(|o| o.case.name == "paper" && o.controller == c)
+            .ok_or("no run of the paper's case")
+    };
+    let (ctc, vsc) = (
+        on_paper_case(Controller::Ctc)?,
+        on_paper_case(Controller::Vsc)?,
     );
+    draw_figures(&dir, ctc, vsc)?;
+    for o in [ctc, vsc] {
+        println!(
+            "one simulate call, {} on the paper's case: {:.1} ms",
+            o.controller.name().to_uppercase(),
+            o.elapsed.as_secs_f64() * 1e3
+        );
+    }
+
+    let sampled = Mode::Sampled { rate: 1000.0 };
+    println!(
+        "\nSampled data at 1 kHz (u and the force reading held for 1 ms), the paper's gains:\n"
+    );
+    print!("{}", table(&run_all(sampled, PAPER_FORCE_GAIN)?));
+    println!(
+        "\nA force read one period late closes u = u0 + Jᵀ G_f λ(k) (eq. 35, Tᵀ Jᵀ = E1ᵀ) \
+         around the rigid contact, so by eq. (5)\nthe next reading is \
+         λ(k+1) − λ* = −G_f (λ(k) − λ*): G_f = {PAPER_FORCE_GAIN} multiplies a force error by \
+         −{PAPER_FORCE_GAIN} every period,\nat any rate. Sampled, the force loop needs |G_f| < 1. \
+         With G_f = {SAMPLED_FORCE_GAIN}, all else the paper's:\n"
+    );
+    print!("{}", table(&run_all(sampled, SAMPLED_FORCE_GAIN)?));
+    println!(
+        "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 every 1 ms) and Figs. 1-5 in {}",
+        dir.display()
+    );
+    Ok(())
 }
 
-fn main() {
+/// Both controllers on every case, in `mode`, with the force feedback gain
+/// `force_gain`.
+fn run_all(mode: Mode, force_gain: f64) -> Result<Vec<Outcome>, Box<dyn Error>> {
+    let mut outcomes = Vec::new();
+    for case in Case::ALL {
+        for controller in Controller::BOTH {
+            let start = Instant::now();
+            let run = paper_example::run(&case.truth(), controller, mode, force_gain)?;
+            outcomes.push(Outcome {
+                case,
+                controller,
+                run,
+                elapsed: start.elapsed(),
+            });
+        }
+    }
+    Ok(outcomes)
+}
+
+/// The largest errors and inputs of each run, and whether it diverged.
+fn table(outcomes: &[Outcome]) -> Table {
+    let mut table = Table::new(&[
+        "controller",
+        "case",
+        "(α, β, γ)",
+        "max|q1−q1d|",
+        "max|q2−q2d|",
+        "max|λ−λd|",
+        "max|u1|",
+        "max|u2|",
+        "diverged",
+    ]);
+    for o in outcomes {
+        let m = Metrics::of(&o.run);
+        let v = o.case.value;
+        table.push(vec![
+            o.controller.name().to_uppercase(),
+            o.case.name.to_owned(),
+            format!("({v}, {v}, {v})"),
+            sci(m.q1),
+            sci(m.q2),
+            sci(m.force),
+            sci(m.u1),
+            sci(m.u2),
+            m.divergence
+                .map_or_else(|| "no".to_owned(), |d| d.to_string()),
+        ]);
+    }
+    table
+}
+
+/// Figs. 1-5 of the paper: q1, q2, λ, u1, u2 of both controllers on one true plant,
+/// each beside its desired value.
+fn draw_figures(dir: &Path, ctc: &Outcome, vsc: &Outcome) -> Result<(), Box<dyn Error>> {
+    let truth = ctc.case.truth();
+    let v = ctc.case.value;
+    let figures: [(&str, &str, &str, Signal, Desired); 5] = [
+        (
+            "fig1-q1",
+            "Fig. 1. Displacement q₁",
+            "q₁",
+            |s| s.q[0],
+            Desired::Q1,
+        ),
+        (
+            "fig2-q2",
+            "Fig. 2. Displacement q₂",
+            "q₂",
+            |s| s.q[1],
+            Desired::Q2,
+        ),
+        (
+            "fig3-lambda",
+            "Fig. 3. Contact force λ",
+            "λ",
+            |s| s.lambda[0],
+            Desired::Force,
+        ),
+        ("fig4-u1", "Fig. 4. Input u₁", "u₁", |s| s.u[0], Desired::U1),
+        ("fig5-u2", "Fig. 5. Input u₂", "u₂", |s| s.u[1], Desired::U2),
+    ];
+    for (file, title, y_label, signal, desired) in figures {
+        let times = vsc.run.samples.iter().map(|s| s.t);
+        let figure = Figure {
+            title: format!("{title}, α = β = γ = {v}"),
+            t_range: 0.0..4.0,
+            y_label: y_label.to_owned(),
+            curves: vec![
+                Curve::of_run("CTC", &ctc.run, signal, CTC_COLOR, true),
+                Curve::of_run("VSC", &vsc.run, signal, VSC_COLOR, false),
+                Curve::desired(
+                    desired.label(),
+                    times.map(|t| (t, desired.value(&truth, t))).collect(),
+                ),
+            ],
+        };
+        figure.save(&dir.join(format!("{file}.png")))?;
+    }
+    Ok(())
+}
+
+/// The desired value each figure shows.
+#[derive(Clone, Copy)]
+enum Desired {
+    /// q1d = q2d².
+    Q1,
+    /// q2d = t/2 − 1.
+    Q2,
+    /// λ_d = 3.
+    Force,
+    /// u1 of [`exact_input`].
+    U1,
+    /// u2 of [`exact_input`].
+    U2,
+}
+
+impl Desired {
+    /// The legend entry.
+    fn label(self) -> &'static str {
+        match self {
+            Self::Q1 => "desired q₁d = q₂d²",
+            Self::Q2 => "desired q₂d = t/2 − 1",
+            Self::Force => "desired λd = 3",
+            Self::U1 | Self::U2 => "exact-tracking input",
+        }
+    }
+
+    /// The value at `t` for the true plant `truth`.
+    fn value(self, truth: &PaperPlant, t: f64) -> f64 {
+        let r = reference(t);
+        match self {
+            Self::Q1 => r.position[0],
+            Self::Q2 => r.position[1],
+            Self::Force => r.force[0],
+            Self::U1 => exact_input(truth, t)[0],
+            Self::U2 => exact_input(truth, t)[1],
+        }
+    }
+}
+
+/// The input under which the true plant follows q_d with λ = λ_d exactly, from eq. (1):
+/// `u = M(q_d) q_d'' + F(q_d, q_d') − Jᵀ(q_d) λ_d`.
+fn exact_input(truth: &PaperPlant, t: f64) -> Vector2<f64> {
+    let r = reference(t);
+    let (q, qd) = (r.position, r.velocity);
+    truth.inertia(&q) * r.acceleration + truth.bias(&q, &qd)
+        - truth.jacobian(&q).transpose() * r.force
+}
+
+/// Section 1: every derived quantity at one state on the constraint manifold, from the
+/// generated code beside the numeric reference.
+fn print_derived_quantities() {
     let plant = PaperPlant::default();
     let reference = Reference(&plant);
     // On the manifold q1 = q2², q1' = 2 q2 q2'.
@@ -107,5 +350,37 @@ fn main() {
         "F-bar, eq. (56)-(57)",
         g.transformed_bias(&q, &qd),
         r.transformed_bias(&q, &qd),
+    );
+}
+
+/// `[a, b; c, d]`, rows separated by `;`.
+fn show<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> String {
+    let rows: Vec<String> = (0..R)
+        .map(|i| {
+            (0..C)
+                .map(|j| format!("{:.6}", m[(i, j)]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect();
+    format!("[{}]", rows.join("; "))
+}
+
+/// One line of the derived quantities: the generated value, the reference's, and
+/// their largest difference relative to the larger entry.
+fn row<const R: usize, const C: usize>(
+    name: &str,
+    generated: SMatrix<f64, R, C>,
+    reference: SMatrix<f64, R, C>,
+) {
+    let scale = generated
+        .amax()
+        .max(reference.amax())
+        .max(f64::MIN_POSITIVE);
+    let difference = (generated - reference).amax() / scale;
+    println!(
+        "{name:<22} {:<44} {:<44} {difference:.1e}",
+        show(&generated),
+        show(&reference)
     );
 }
