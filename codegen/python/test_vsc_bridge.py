@@ -917,6 +917,67 @@ class Diagnostics(unittest.TestCase):
         self.assertEqual(found, [("inertia", None)])
 
 
+class CSource(unittest.TestCase):
+    """`"c_source": true` adds CasADi's own C code of the same Functions; without it the
+    response is unchanged."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.plain = vsc_bridge.respond(arm_request())
+        cls.req = dict(arm_request(), c_source=True)
+        cls.with_c = vsc_bridge.respond(cls.req)
+
+    def test_only_when_asked(self):
+        self.assertNotIn("c_source", self.plain)
+        self.assertEqual(vsc_bridge.respond(dict(arm_request(), c_source=False)), self.plain)
+        self.assertEqual({k: v for k, v in self.with_c.items() if k != "c_source"}, self.plain)
+
+    def test_exports_every_function(self):
+        source = self.with_c["c_source"]
+        for name in ALL:
+            self.assertIn(f"CASADI_SYMBOL_EXPORT int {name}(const casadi_real** arg, casadi_real** res, ", source)
+            self.assertIn(f"CASADI_SYMBOL_EXPORT int {name}_work(", source)
+
+    def test_c_computes_what_the_tape_does(self):
+        """Compiled and called through ctypes, the C gives the tape's numbers."""
+        compiler = shutil.which("cc") or shutil.which("gcc")
+        if compiler is None:
+            self.skipTest("no C compiler")
+        import ctypes
+        with tempfile.TemporaryDirectory() as tmp:
+            c_file, so_file = pathlib.Path(tmp, "arm.c"), pathlib.Path(tmp, "arm.so")
+            c_file.write_text(self.with_c["c_source"])
+            subprocess.run([compiler, "-O1", "-shared", "-fPIC", "-o", str(so_file), str(c_file), "-lm"],
+                           check=True, capture_output=True)
+            lib = ctypes.CDLL(str(so_file))
+            rng = np.random.default_rng(3)
+            groups = tape_groups(dict(law_inputs(rng, 2, 1), q=[0.3, 1.1], qd=[0.4, -0.2], u=[1.0, 2.0],
+                                      p=list(ARM_P.values())))
+            real_p, int_p = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
+            for entry in self.with_c["functions"]:
+                name = entry["name"]
+                sizes = [ctypes.c_longlong() for _ in range(4)]
+                getattr(lib, f"{name}_work")(*(ctypes.byref(s) for s in sizes))
+                inputs = [np.ascontiguousarray(groups[i["group"]], dtype=float) for i in entry["inputs"]]
+                outs = [np.zeros(o["rows"] * o["cols"]) for o in entry["outputs"]]
+                arg = (real_p * max(sizes[0].value, 1))(*(x.ctypes.data_as(real_p) for x in inputs))
+                res = (real_p * max(sizes[1].value, 1))(*(o.ctypes.data_as(real_p) for o in outs))
+                iw = (ctypes.c_longlong * max(sizes[2].value, 1))()
+                w = (ctypes.c_double * max(sizes[3].value, 1))()
+                self.assertEqual(getattr(lib, name)(arg, res, ctypes.cast(iw, int_p), ctypes.cast(w, real_p), 0), 0)
+                for o, spec, want in zip(outs, entry["outputs"], run_tape(entry, **groups)):
+                    # CasADi's C writes the nonzeros, in nonzero order.
+                    got = np.zeros((spec["rows"], spec["cols"]))
+                    for k, (r, c) in enumerate(spec["nonzeros"]):
+                        got[r, c] = o[k]
+                    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=name)
+
+    def test_not_a_bool(self):
+        res = run_script(dict(arm_request(), c_source="yes"))
+        self.assertEqual(res.returncode, 1)
+        self.assertIn("`c_source` must be true or false", res.stderr.decode())
+
+
 def run_script(req, python=None, env=None):
     return subprocess.run([python or sys.executable, str(SCRIPT)], input=json.dumps(req).encode(),
                           capture_output=True, env=env, timeout=120)

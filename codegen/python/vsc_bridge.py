@@ -767,15 +767,37 @@ class Diagnostics:
                 return
 
 
+def c_source(name, functions):
+    """CasADi's own C code for `functions` (the very Functions whose tapes are exported)
+    as one translation unit of `casadi.CodeGenerator` with its default options, for
+    comparing CasADi's C with the emitted Rust (docs/BRIDGE.md, `c_source`).
+
+    The exported C functions are named as the Functions are (`contact_force`, ...);
+    the generator's file name, `<name>.c`, prefixes its internal symbols.
+    """
+    stem = name if isinstance(name, str) and name.isascii() and name.isidentifier() else "vsc"
+    generator = ca.CodeGenerator(f"{stem}.c")
+    for function in functions:
+        generator.add(function)
+    return generator.dump()
+
+
 def respond(request):
     """The response to one request (docs/BRIDGE.md, section Response)."""
     if not isinstance(request, dict):
         raise BridgeError("the request must be a JSON object")
     plant = Plant(request)
     wanted = resolve(request, plant)
+    want_c = request.get("c_source", False)
+    if not isinstance(want_c, bool):
+        raise BridgeError(f"`c_source` must be true or false, got {want_c!r}")
     diagnostics = Diagnostics(plant).run()
-    functions = [] if diagnostics else [export(build(plant, name, groups), groups) for name, groups in wanted]
-    return {"casadi": ca.__version__, "diagnostics": diagnostics, "functions": functions}
+    built = [] if diagnostics else [(build(plant, name, groups), groups) for name, groups in wanted]
+    response = {"casadi": ca.__version__, "diagnostics": diagnostics,
+                "functions": [export(function, groups) for function, groups in built]}
+    if want_c:
+        response["c_source"] = c_source(request.get("name"), [f for f, _ in built]) if built else None
+    return response
 
 
 def main():

@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod bridge;
+pub mod chain;
 pub mod check;
 pub mod emit;
 pub mod items;
@@ -76,7 +77,9 @@ pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStrea
 /// # Errors
 ///
 /// Everything [`check::check`] finds, the bridge's failures (at the struct's name),
-/// and the model checks CasADi's evaluation finds (at the field or entry at fault).
+/// the model checks CasADi's evaluation finds (at the field or entry at fault), and
+/// every function whose straight-line program is longer than
+/// [`Settings::max_operations`] (at the struct's name, see [`budget`]).
 pub fn derive(
     spec: &PlantSpec,
     settings: &Settings,
@@ -87,7 +90,76 @@ pub fn derive(
     let response =
         bridge::derive(&request, settings).map_err(|e| Error::new(spec.name.span(), e))?;
     diagnostics(spec, &response.diagnostics)?;
-    programs(spec, &items, &response)
+    let programs = programs(spec, &items, &response)?;
+    budget(spec, &programs, settings.max_operations)?;
+    Ok(programs)
+}
+
+/// The instruction budget: one error at the struct's name for each function whose
+/// program has more than `max_operations` operations (statements after dead-code
+/// elimination, as `vsc-expand --stats` counts them), with its size and what to do.
+///
+/// Emitting such a function would silently put megabytes of Rust into the user's
+/// build (and minutes into rustc); a symbolic blow-up in a declaration is far more
+/// often a mistake than an intent, so it is refused unless asked for with
+/// `VSC_MAX_OPERATIONS`.
+///
+/// # Errors
+///
+/// Every function over the budget, combined into one error.
+pub fn budget(
+    spec: &PlantSpec,
+    programs: &[(&Item, tape::Program)],
+    max_operations: usize,
+) -> syn::Result<()> {
+    let mut errors: Option<Error> = None;
+    for (item, program) in programs {
+        let operations = program.statements.len();
+        if operations <= max_operations {
+            continue;
+        }
+        let error = Error::new(
+            spec.name.span(),
+            format!(
+                "the generated `{}` of `{}` has {operations} operations, more than the budget of {max_operations}; \
+                 declare fewer coordinates or simpler expressions, or raise the budget with \
+                 VSC_MAX_OPERATIONS=<operations> if code this large is intended",
+                item.name, spec.name
+            ),
+        );
+        match &mut errors {
+            Some(first) => first.combine(error),
+            None => errors = Some(error),
+        }
+    }
+    errors.map_or(Ok(()), Err)
+}
+
+/// CasADi's own C code generation (`casadi.CodeGenerator`) of every function the macro
+/// emits for `spec`, built from the very CasADi Functions whose tapes the macro turns
+/// into Rust: one C translation unit, for comparing the two (`benches/casadi-c`).
+///
+/// The exported C functions are named as the Rust methods are (`contact_force`,
+/// `ns_vsc`, ...) and take CasADi's `(arg, res, iw, w, mem)` calling convention; their
+/// inputs are the groups of docs/BRIDGE.md in the order of its function table.
+///
+/// # Errors
+///
+/// As [`derive`].
+pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
+    check::check(spec)?;
+    let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();
+    let mut request = bridge::request(spec, &items);
+    request["c_source"] = serde_json::Value::Bool(true);
+    let (response, c_source) = bridge::derive_with_c_source(&request, settings)
+        .map_err(|e| Error::new(spec.name.span(), e))?;
+    diagnostics(spec, &response.diagnostics)?;
+    c_source.ok_or_else(|| {
+        Error::new(
+            spec.name.span(),
+            "the CasADi bridge returned no `c_source`; this is a bug in vsc",
+        )
+    })
 }
 
 /// The model checks' findings as errors at the fields and entries at fault.

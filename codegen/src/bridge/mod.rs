@@ -9,7 +9,7 @@ mod settings;
 use std::fmt;
 
 pub use request::request;
-pub use settings::Settings;
+pub use settings::{DEFAULT_MAX_OPERATIONS, Settings};
 
 use crate::tape::Response;
 
@@ -137,6 +137,35 @@ impl std::error::Error for BridgeError {}
 ///
 /// Every way running Python can fail, each as a [`BridgeError`] that says how to fix it.
 pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Response, BridgeError> {
+    parse(&respond(request, settings)?)
+}
+
+/// Derives what `request` asks for, as [`derive`] does, and also returns the response's
+/// `c_source`: CasADi's own C code for the requested functions, present when the
+/// request has `"c_source": true` and the model checks passed (docs/BRIDGE.md).
+///
+/// # Errors
+///
+/// As [`derive`].
+pub fn derive_with_c_source(
+    request: &serde_json::Value,
+    settings: &Settings,
+) -> Result<(Response, Option<String>), BridgeError> {
+    #[derive(serde::Deserialize)]
+    struct CSource {
+        #[serde(default)]
+        c_source: Option<String>,
+    }
+    let text = respond(request, settings)?;
+    let response = parse(&text)?;
+    let c: CSource =
+        serde_json::from_str(&text).map_err(|e| BridgeError::BadResponse(e.to_string()))?;
+    Ok((response, c.c_source))
+}
+
+/// The response text for `request`, from the cache or from a run of the bridge script
+/// (checked to parse before it is cached).
+fn respond(request: &serde_json::Value, settings: &Settings) -> Result<String, BridgeError> {
     let text = request.to_string();
     let key = cache::key(&text);
     if let Some(response) = settings
@@ -144,14 +173,14 @@ pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Respon
         .then(|| cache::load(&settings.cache_dir, &key))
         .flatten()
     {
-        return parse(&response);
+        return Ok(response);
     }
     let response = python::run_bridge(&text, settings)?;
-    let parsed = parse(&response)?;
+    parse(&response)?;
     if settings.use_cache {
         cache::store(&settings.cache_dir, &key, &response)?;
     }
-    Ok(parsed)
+    Ok(response)
 }
 
 fn parse(text: &str) -> Result<Response, BridgeError> {

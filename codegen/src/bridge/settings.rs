@@ -18,7 +18,18 @@ pub struct Settings {
     pub timeout: Duration,
     /// Whether to read and write the derivation cache (`VSC_NO_CACHE=1` turns it off).
     pub use_cache: bool,
+    /// `VSC_MAX_OPERATIONS`: the most operations one generated function may have
+    /// (default [`DEFAULT_MAX_OPERATIONS`]); a larger one is a compile error rather
+    /// than megabytes of emitted code.
+    pub max_operations: usize,
 }
+
+/// The default instruction budget of one generated function (`VSC_MAX_OPERATIONS`).
+///
+/// About 10 MB of emitted Rust and minutes of rustc. The planar 16-link chain's largest
+/// function (`ns_vsc`) has about 16 000 operations, so the budget only stops symbolic
+/// blow-ups, not large robots.
+pub const DEFAULT_MAX_OPERATIONS: usize = 200_000;
 
 impl Settings {
     /// Settings from the process environment.
@@ -42,6 +53,9 @@ impl Settings {
                 .map_or_else(default_cache_dir, PathBuf::from),
             timeout: Duration::from_secs(timeout),
             use_cache: !flag("VSC_NO_CACHE"),
+            max_operations: lookup("VSC_MAX_OPERATIONS")
+                .and_then(|v| v.to_str().and_then(|s| s.trim().parse::<usize>().ok()))
+                .unwrap_or(DEFAULT_MAX_OPERATIONS),
         }
     }
 }
@@ -69,17 +83,20 @@ mod tests {
             "VSC_PYTHON" => Some("/opt/py/bin/python".into()),
             "VSC_OFFLINE" => Some("1".into()),
             "VSC_TIMEOUT" => Some("12".into()),
+            "VSC_MAX_OPERATIONS" => Some(" 5000 ".into()),
             _ => None,
         });
         assert_eq!(settings.python, Some(PathBuf::from("/opt/py/bin/python")));
         assert!(settings.offline);
         assert_eq!(settings.timeout, Duration::from_secs(12));
         assert!(settings.use_cache);
+        assert_eq!(settings.max_operations, 5000);
         assert!(settings.cache_dir.ends_with("vsc"));
 
         let defaults = Settings::from_lookup(|name| (name == "VSC_OFFLINE").then(|| "0".into()));
         assert_eq!(defaults.python, None);
         assert!(!defaults.offline);
         assert_eq!(defaults.timeout, Duration::from_secs(300));
+        assert_eq!(defaults.max_operations, DEFAULT_MAX_OPERATIONS);
     }
 }
