@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use common::plants::{PaperPlant, PlanarArm3};
 use vsc::nalgebra::{SVector, Vector2, Vector3};
 use vsc::{
-    CtcController, CtcGains, NsVsc, NsVscController, NsVscGains, PaperTrajectory, Plant,
+    Ctc, CtcController, CtcGains, NsVsc, NsVscController, NsVscGains, PaperTrajectory, Plant,
     ReferenceSample, TVsc, TVscController, TVscGains, Trajectory, TransformedPlant,
 };
 
@@ -91,6 +91,9 @@ fn generated_functions_and_controller_steps_do_not_allocate() {
             &integral,
             &gains,
         ));
+        let ctc_gains = CtcGains::paper_example();
+        black_box(plant.ctc(&q, &qd, &lambda, &x2_reference, &ctc_gains));
+        black_box(plant.ctc_force_sensitivity(&q, &qd, &lambda, &x2_reference, &ctc_gains));
         for _ in 0..100 {
             black_box(t_vsc.step(&q, &qd, &lambda, &x2_reference, 1e-3));
             black_box(ctc.step(&q, &qd, &lambda, &x2_reference));

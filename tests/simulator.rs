@@ -27,7 +27,7 @@ fn vsc_law() -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
 /// (from tests/common/derive_arms.py).
 fn wall_start() -> (Vector2<f64>, Vector2<f64>) {
     (
-        Vector2::new(-0.468_420_770_369_779_53, 1.726_423_780_139_082),
+        Vector2::new(-0.468_420_770_369_779_5, 1.726_423_780_139_082),
         Vector2::new(0.288_935_254_743_878_66, -0.151_835_006_529_177_45),
     )
 }

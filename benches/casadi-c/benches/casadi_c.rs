@@ -1,0 +1,159 @@
+//! The Rust `vsc::plant!` generates (`f64`) against CasADi's own C code generation of
+//! the very same CasADi Functions, compiled at `-O3` and called through FFI: one
+//! criterion group per plant and function, side by side in one run:
+//!
+//! - `generated_f64`: the generated method, inlined into the loop as into a user's
+//!   controller;
+//! - `generated_f64_outlined`: the same behind a call that is never inlined, as the C
+//!   function is called (so the two differ by the code alone);
+//! - `casadi_c`: CasADi's C function.
+//!
+//! ```text
+//! cargo bench --manifest-path benches/casadi-c/Cargo.toml
+//! ```
+//!
+//! Before timing, each pair is checked to give the same numbers (to 1e-12 relative).
+//! The C function's inputs, outputs and work vectors are allocated once, outside the
+//! timed loop (`vsc_bench_casadi_c::Call`).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use vsc::Parameters;
+use vsc_bench_casadi_c::Call;
+
+#[allow(dead_code, reason = "the plants are shared with the tests")]
+#[path = "../../../tests/common/plants.rs"]
+mod plants;
+
+#[allow(dead_code, reason = "shared with benches/laws.rs, which times more")]
+#[path = "../../cases/mod.rs"]
+mod cases;
+
+use cases::{Calling, Case, Kernel, Laws};
+
+/// The C function's inputs for `kernel`: the groups of docs/BRIDGE.md in the order of
+/// its function table, matrices column-major, `p` the plant's parameters.
+fn c_inputs<const N: usize, const M: usize, const K: usize>(
+    kernel: Kernel,
+    x: &Case<f64, N, M, K>,
+    p: &[f64],
+) -> Vec<Vec<f64>> {
+    let (q, qd) = (x.q.as_slice().to_vec(), x.qd.as_slice().to_vec());
+    let v = |s: &[f64]| s.to_vec();
+    let (ns, t, ctc, joint, free) = (&x.ns_vsc, &x.t_vsc, &x.ctc, &x.joint, &x.free);
+    match kernel {
+        Kernel::ContactForce => vec![q, qd, v(x.u.as_slice()), v(p)],
+        Kernel::ProjectorPinv => vec![q, v(p)],
+        Kernel::TransformedBias => vec![q, qd, v(p)],
+        Kernel::NsVsc => vec![
+            q,
+            qd,
+            v(joint.position.as_slice()),
+            v(joint.velocity.as_slice()),
+            v(joint.acceleration.as_slice()),
+            v(ns.c.as_slice()),
+            vec![ns.epsilon1],
+            vec![ns.epsilon2],
+            v(ns.m_hat.as_slice()),
+            v(ns.n_hat.as_slice()),
+            v(ns.h_hat.as_slice()),
+            v(p),
+        ],
+        Kernel::TVsc => vec![
+            q,
+            qd,
+            v(x.lambda.as_slice()),
+            v(free.position.as_slice()),
+            v(free.velocity.as_slice()),
+            v(free.acceleration.as_slice()),
+            v(free.force.as_slice()),
+            v(x.integral.as_slice()),
+            v(t.c.as_slice()),
+            vec![t.epsilon1],
+            vec![t.epsilon2],
+            v(t.w_hat.as_slice()),
+            v(t.g_f.as_slice()),
+            vec![t.surface.weight::<f64>()],
+            v(p),
+        ],
+        Kernel::Ctc => vec![
+            q,
+            qd,
+            v(x.lambda.as_slice()),
+            v(free.position.as_slice()),
+            v(free.velocity.as_slice()),
+            v(free.acceleration.as_slice()),
+            v(free.force.as_slice()),
+            v(ctc.g_v.as_slice()),
+            v(ctc.g_d.as_slice()),
+            v(ctc.g_f.as_slice()),
+            v(p),
+        ],
+    }
+}
+
+/// Every kernel of one plant: generated Rust and CasADi's C in one group each.
+fn plant<P, const N: usize, const M: usize, const K: usize>(
+    c: &mut Criterion,
+    name: &str,
+    (plant, case): (P, Case<f64, N, M, K>),
+    parameters: &[f64],
+) where
+    P: Laws<f64, N, M, K>,
+{
+    for kernel in Kernel::ALL {
+        let what = format!("{name}/{kernel}");
+        let mut call = Call::new(
+            vsc_bench_casadi_c::function(name, kernel.name()),
+            c_inputs(kernel, &case, parameters),
+        );
+        assert_eq!(call.call(), 0, "{what}: CasADi's C failed");
+        cases::assert_close(
+            &call.output(0),
+            &cases::evaluate(kernel, &plant, &case),
+            1e-12,
+            &format!("{what}: CasADi's C vs generated Rust"),
+        );
+        let mut group = c.benchmark_group(&what);
+        cases::bench(&mut group, "generated_f64", kernel, &plant, &case);
+        cases::bench_calling(
+            &mut group,
+            "generated_f64_outlined",
+            kernel,
+            &plant,
+            &case,
+            Calling::Outlined,
+        );
+        group.bench_function("casadi_c", |b| b.iter(|| black_box(&mut call).call()));
+        group.finish();
+    }
+}
+
+fn laws(c: &mut Criterion) {
+    let paper = cases::paper_plant();
+    let p = paper.0.parameters();
+    plant(c, "PaperPlant", paper, &p);
+    let wall = cases::wall_arm();
+    let p = wall.0.parameters();
+    plant(c, "WallArm", wall, &p);
+    let arm = cases::planar_arm3();
+    let p = arm.0.parameters();
+    plant(c, "PlanarArm3", arm, &p);
+}
+
+/// Modest times: the machine has two cores and is often busy compiling.
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2))
+        .configure_from_args()
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = laws
+}
+criterion_main!(benches);
