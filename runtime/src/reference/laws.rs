@@ -242,7 +242,7 @@ mod tests {
     use nalgebra::{DMatrix, DVector, SMatrix, SVector};
     use proptest::prelude::*;
 
-    use super::super::tests::{Paper, Sphere, TwoConstraints};
+    use super::super::tests::{Paper, Sphere, TwoConstraints, assert_close};
     use super::super::{Reference, second_directional_derivative};
     use super::{e1, e2};
     use crate::{
@@ -250,32 +250,6 @@ mod tests {
         RawModel, RawTangent, Real, ReferenceSample, Surface, TVsc, TVscController, TVscGains,
         Trajectory, TransformedPlant,
     };
-
-    /// The relative tolerance of every comparison.
-    const REL: f64 = 1e-12;
-
-    /// `|actual_ij − expected_ij| ≤ REL · max(|expected_ij|, floor)` for every entry;
-    /// `floor` is the magnitude of the terms that were summed to make `expected`.
-    #[track_caller]
-    fn assert_close<const R: usize, const C: usize>(
-        actual: &SMatrix<f64, R, C>,
-        expected: &SMatrix<f64, R, C>,
-        floor: f64,
-        what: &str,
-    ) {
-        for i in 0..R {
-            for j in 0..C {
-                let (a, e) = (actual[(i, j)], expected[(i, j)]);
-                let tolerance = REL * e.abs().max(floor);
-                assert!(
-                    (a - e).abs() <= tolerance,
-                    "{what}[({i}, {j})]: got {a:e}, expected {e:e} (difference {:e} > \
-                     {tolerance:e})\nactual: {actual}expected: {expected}",
-                    (a - e).abs(),
-                );
-            }
-        }
-    }
 
     /// The largest absolute entry, at least 1.
     fn scale<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> f64 {

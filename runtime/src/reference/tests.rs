@@ -17,7 +17,7 @@ const REL: f64 = 1e-12;
 /// `floor` is the magnitude of the quantity being compared (so that an expected zero
 /// is compared with an absolute tolerance on that scale).
 #[track_caller]
-fn assert_close<const R: usize, const C: usize>(
+pub(super) fn assert_close<const R: usize, const C: usize>(
     actual: &SMatrix<f64, R, C>,
     expected: &SMatrix<f64, R, C>,
     floor: f64,
