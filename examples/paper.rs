@@ -13,10 +13,11 @@
 //!    (2, 2, 2) and low (0.1, 0.1, 0.1), in continuous mode (the paper's closed loop,
 //!    eq. 62-63 and 67-68). A table of the largest errors and inputs; one CSV per run
 //!    and the paper's Figs. 1-5 (the (2, 2, 2) case) in `target/vsc-paper/`.
-//! 3. The same table for a digital controller at 1 kHz (input and force reading held
-//!    for one period): with the paper's G_f = 100 every run diverges within a few
-//!    periods, since a force read one period late makes the force loop
-//!    λ(k+1) − λ* = −G_f (λ(k) − λ*); then again with G_f = 0.5.
+//! 3. In the same table, both controllers on the paper's case as digital controllers
+//!    at 1 kHz and 250 Hz (input held for one period, the force reading through the
+//!    deadbeat filter of docs/MATH.md, "The digital force loop"), with the paper's
+//!    gains; the 1 kHz runs also go to `<ctc|vsc>-paper-1000hz.csv`, t at each sample.
+//!    Then the error that refuses the raw reading (a = 1) at G_f = 100.
 
 #[path = "common/csv.rs"]
 mod csv;
@@ -36,9 +37,9 @@ use std::time::{Duration, Instant};
 use vsc::nalgebra::{SMatrix, Vector2};
 use vsc::reference::Reference;
 use vsc::sim::{Mode, Run};
-use vsc::{Plant, TransformedPlant};
+use vsc::{ForceFilter, Plant, TVscController, TVscGains, TransformedPlant};
 
-use paper_example::{Controller, Metrics, PAPER_FORCE_GAIN, reference};
+use paper_example::{Controller, Metrics, reference};
 use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
 use table::{Table, sci};
 
@@ -88,29 +89,47 @@ impl Case {
 struct Outcome {
     case: Case,
     controller: Controller,
+    mode: Mode,
     run: Run<2, 1>,
     elapsed: Duration,
 }
 
-/// A force feedback gain under which the sampled-data loop is stable (|G_f| < 1).
-const SAMPLED_FORCE_GAIN: f64 = 0.5;
+/// The digital controller rates the Example also runs at, in Hz.
+const RATES: [f64; 2] = [1000.0, 250.0];
 
 fn main() -> Result<(), Box<dyn Error>> {
     print_derived_quantities();
     output::register_figure_font()?;
     let dir = output::output_dir("vsc-paper")?;
 
-    println!("\nClosed loop, continuous (the measured force is the instantaneous λ):\n");
-    let continuous = run_all(Mode::Continuous, PAPER_FORCE_GAIN)?;
-    print!("{}", table(&continuous));
-    for o in &continuous {
-        let name = format!("{}-{}.csv", o.controller.name(), o.case.name);
+    let mut outcomes = Vec::new();
+    for case in Case::ALL {
+        outcomes.extend(run_both(case, Mode::Continuous)?);
+    }
+    let paper_case = Case::ALL[1];
+    for rate in RATES {
+        outcomes.extend(run_both(paper_case, Mode::Sampled { rate })?);
+    }
+    println!(
+        "\nClosed loop, the paper's gains. Continuous: the measured force is the instantaneous \
+         λ (eq. 62-63, 67-68).\nSampled: a digital controller, u held for one period and the \
+         force reading through the deadbeat filter\nλf ← λf + (λm − λf) / (1 + G_f) \
+         (docs/MATH.md, \"The digital force loop\"):\n"
+    );
+    print!("{}", table(&outcomes));
+    for o in &outcomes {
+        let name = match o.mode {
+            Mode::Continuous => format!("{}-{}.csv", o.controller.name(), o.case.name),
+            Mode::Sampled { rate } => {
+                format!("{}-{}-{rate}hz.csv", o.controller.name(), o.case.name)
+            }
+        };
         csv::write_run(&dir.join(name), &o.run)?;
     }
     let on_paper_case = |c: Controller| {
-        continuous
+        outcomes
             .iter()
-            .find(|o| o.case.name == "paper" && o.controller == c)
+            .find(|o| o.case.name == "paper" && o.controller == c && o.mode == Mode::Continuous)
             .ok_or("no run of the paper's case")
     };
     let (ctc, vsc) = (
@@ -125,20 +144,18 @@ fn main() -> Result<(), Box<dyn Error>> {
             o.elapsed.as_secs_f64() * 1e3
         );
     }
-
-    let sampled = Mode::Sampled { rate: 1000.0 };
-    println!(
-        "\nSampled data at 1 kHz (u and the force reading held for 1 ms), the paper's gains:\n"
+    let raw = TVscController::with_force_filter(
+        PaperPlant::<f64>::default(),
+        TVscGains::paper_example(),
+        1e-3,
+        ForceFilter::Coefficient(1.0),
     );
-    print!("{}", table(&run_all(sampled, PAPER_FORCE_GAIN)?));
-    println!(
-        "\nA force read one period late closes u = u0 + Jᵀ G_f λ(k) (eq. 35, Tᵀ Jᵀ = E1ᵀ) \
-         around the rigid contact, so by eq. (5)\nthe next reading is \
-         λ(k+1) − λ* = −G_f (λ(k) − λ*): G_f = {PAPER_FORCE_GAIN} multiplies a force error by \
-         −{PAPER_FORCE_GAIN} every period,\nat any rate. Sampled, the force loop needs |G_f| < 1. \
-         With G_f = {SAMPLED_FORCE_GAIN}, all else the paper's:\n"
-    );
-    print!("{}", table(&run_all(sampled, SAMPLED_FORCE_GAIN)?));
+    if let Err(refused) = raw {
+        println!(
+            "\nThe reading fed back raw (a = 1) closes λ(k+1) − λd = −G_f (λ(k) − λd) around \
+             the rigid contact, and is refused:\n  {refused}"
+        );
+    }
     println!(
         "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 every 1 ms) and Figs. 1-5 in {}",
         dir.display()
@@ -146,21 +163,19 @@ fn main() -> Result<(), Box<dyn Error>> {
     Ok(())
 }
 
-/// Both controllers on every case, in `mode`, with the force feedback gain
-/// `force_gain`.
-fn run_all(mode: Mode, force_gain: f64) -> Result<Vec<Outcome>, Box<dyn Error>> {
+/// Both controllers on `case` in `mode`.
+fn run_both(case: Case, mode: Mode) -> Result<Vec<Outcome>, Box<dyn Error>> {
     let mut outcomes = Vec::new();
-    for case in Case::ALL {
-        for controller in Controller::BOTH {
-            let start = Instant::now();
-            let run = paper_example::run(&case.truth(), controller, mode, force_gain)?;
-            outcomes.push(Outcome {
-                case,
-                controller,
-                run,
-                elapsed: start.elapsed(),
-            });
-        }
+    for controller in Controller::BOTH {
+        let start = Instant::now();
+        let run = paper_example::run(&case.truth(), controller, mode, 1.0)?;
+        outcomes.push(Outcome {
+            case,
+            controller,
+            mode,
+            run,
+            elapsed: start.elapsed(),
+        });
     }
     Ok(outcomes)
 }
@@ -171,6 +186,7 @@ fn table(outcomes: &[Outcome]) -> Table {
         "controller",
         "case",
         "(α, β, γ)",
+        "mode",
         "max|q1−q1d|",
         "max|q2−q2d|",
         "max|λ−λd|",
@@ -185,6 +201,10 @@ fn table(outcomes: &[Outcome]) -> Table {
             o.controller.name().to_uppercase(),
             o.case.name.to_owned(),
             format!("({v}, {v}, {v})"),
+            match o.mode {
+                Mode::Continuous => "continuous".to_owned(),
+                Mode::Sampled { rate } => format!("{rate} Hz"),
+            },
             sci(m.q1),
             sci(m.q2),
             sci(m.force),

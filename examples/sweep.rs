@@ -3,10 +3,13 @@
 //! of [0.1, 2]³, the paper's range of parameter variation (n = 10 unless given).
 //!
 //! ```text
-//! cargo run --release --example sweep [-- n]
+//! cargo run --release --example sweep [-- [n] [--rate <Hz>]]
 //! ```
 //!
-//! Prints, per controller, the fraction of runs that keep max |q2 − q2d| < 0.01 (a run
+//! With `--rate`, both controllers run as digital controllers at that rate (input held
+//! for one period, the force reading through the deadbeat filter of docs/MATH.md, "The
+//! digital force loop", VSC's boundary layer sized for the box's mass ratio 10, "The
+//! sampled boundary layer"); otherwise in continuous time. Prints, per controller, the fraction of runs that keep max |q2 − q2d| < 0.01 (a run
 //! that diverges fails), and the runs per second; writes heat maps of the largest
 //! tracking and force errors over (α, γ) at the β nearest the nominal and at β = 2 to
 //! `target/vsc-sweep/`.
@@ -26,7 +29,7 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 use vsc::sim::Mode;
 
-use paper_example::{Controller, Metrics, PAPER_FORCE_GAIN};
+use paper_example::{Controller, Metrics};
 
 vsc::plant! {
     /// The second order system of the paper's Example, eq. (52)-(54).
@@ -46,6 +49,11 @@ const TRACKING_TOLERANCE: f64 = 0.01;
 
 /// The paper's range of each parameter, Section IV.
 const RANGE: (f64, f64) = (0.1, 2.0);
+
+/// The largest ratio of nominal (α = β = 1) to true free-coordinate mass
+/// `4 α q2² + β` on the box: 1/0.1. Sampled, VSC's boundary layer is sized for it
+/// (docs/MATH.md, "The sampled boundary layer").
+const MASS_RATIO: f64 = 1.0 / RANGE.0;
 
 /// Grid points per parameter unless the command line gives another number.
 const DEFAULT_POINTS: usize = 10;
@@ -81,11 +89,31 @@ impl Sweep {
     }
 }
 
+/// The command line: grid points per parameter and the mode.
+fn arguments() -> Result<(usize, Mode), Box<dyn Error>> {
+    let (mut points, mut mode) = (DEFAULT_POINTS, Mode::Continuous);
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        if arg == "--rate" {
+            let rate: f64 = args
+                .next()
+                .ok_or("--rate needs a control rate in Hz, as in --rate 1000")?
+                .parse()
+                .map_err(|e| format!("--rate needs a control rate in Hz: {e}"))?;
+            mode = Mode::Sampled { rate };
+        } else {
+            points = arg.parse().map_err(|e| {
+                format!(
+                    "`{arg}` is not a number of grid points ({e}); usage: sweep [n] [--rate <Hz>]"
+                )
+            })?;
+        }
+    }
+    Ok((points, mode))
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
-    let points = match std::env::args().nth(1) {
-        Some(arg) => arg.parse()?,
-        None => DEFAULT_POINTS,
-    };
+    let (points, mode) = arguments()?;
     if points < 2 {
         return Err("the grid needs at least 2 points per parameter".into());
     }
@@ -95,15 +123,19 @@ fn main() -> Result<(), Box<dyn Error>> {
         .map(|i| RANGE.0 + (RANGE.1 - RANGE.0) * i as f64 / (points - 1) as f64)
         .collect();
     let runs = 2 * points.pow(3);
+    let loop_kind = match mode {
+        Mode::Continuous => "continuous".to_owned(),
+        Mode::Sampled { rate } => format!("sampled at {rate} Hz"),
+    };
     println!(
-        "The paper's Example on {points}³ true (α, β, γ) in [{}, {}]³, CTC and VSC: {runs} runs \
-         on {} threads",
+        "The paper's Example on {points}³ true (α, β, γ) in [{}, {}]³, CTC and VSC, \
+         {loop_kind}: {runs} runs on {} threads",
         RANGE.0,
         RANGE.1,
         rayon::current_num_threads()
     );
     let start = Instant::now();
-    let sweep = run_sweep(values)?;
+    let sweep = run_sweep(values, mode)?;
     let elapsed = start.elapsed().as_secs_f64();
     for c in 0..Controller::BOTH.len() {
         print_summary(&sweep, c);
@@ -120,7 +152,7 @@ fn main() -> Result<(), Box<dyn Error>> {
 }
 
 /// Every controller on every grid point, in parallel, with a progress bar.
-fn run_sweep(values: Vec<f64>) -> Result<Sweep, Box<dyn Error>> {
+fn run_sweep(values: Vec<f64>, mode: Mode) -> Result<Sweep, Box<dyn Error>> {
     let n = values.len();
     let runs = Controller::BOTH.len() * n * n * n;
     let bar = ProgressBar::new(runs as u64).with_style(ProgressStyle::with_template(
@@ -135,12 +167,7 @@ fn run_sweep(values: Vec<f64>) -> Result<Sweep, Box<dyn Error>> {
                 beta: values[j],
                 gamma: values[k],
             };
-            let run = paper_example::run(
-                &truth,
-                Controller::BOTH[c],
-                Mode::Continuous,
-                PAPER_FORCE_GAIN,
-            );
+            let run = paper_example::run(&truth, Controller::BOTH[c], mode, MASS_RATIO);
             bar.inc(1);
             run.map(|run| Metrics::of(&run))
         })

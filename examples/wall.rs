@@ -25,7 +25,9 @@ use std::path::Path;
 
 use vsc::nalgebra::{Matrix1, Vector1, Vector2};
 use vsc::sim::{CtcLaw, InvalidRun, Options, Run, Sample, TVscLaw, friction, simulate};
-use vsc::{CtcGains, ReferenceSample, Surface, TVscGains, Trajectory, TransformedPlant};
+use vsc::{
+    CtcGains, ForceFilter, ReferenceSample, Surface, TVscGains, Trajectory, TransformedPlant,
+};
 
 use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
 use table::{Table, sci};
@@ -67,6 +69,7 @@ vsc::plant! {
 /// The wall acts on the arm as Jᵀ λ, i.e. with the force λ along +x at the end
 /// effector (J = ∂φ/∂q, φ = x − d); pressing on the wall, which lies at +x, means the
 /// wall pushes back along −x: λ < 0.
+#[derive(Clone, Copy)]
 struct Slide;
 
 impl Slide {
@@ -240,6 +243,7 @@ fn run(truth: WallArm, controller: Controller) -> Result<Run<2, 1>, InvalidRun> 
                     g_f,
                 },
                 trajectory: Slide,
+                force_filter: ForceFilter::Deadbeat,
             };
             simulate(&truth, &law, &q0, &qd0, &options)
         }
@@ -255,6 +259,8 @@ fn run(truth: WallArm, controller: Controller) -> Result<Run<2, 1>, InvalidRun> 
                     surface: Surface::Integral,
                 },
                 trajectory: Slide,
+                force_filter: ForceFilter::Deadbeat,
+                mass_ratio: 1.0,
             };
             simulate(&truth, &law, &q0, &qd0, &options)
         }

@@ -61,8 +61,8 @@ fn generated_functions_and_controller_steps_do_not_allocate() {
         n_hat: Default::default(),
         h_hat: Vector2::new(1.0, 1.0),
     };
-    let mut t_vsc = TVscController::new(plant, TVscGains::paper_example());
-    let mut ctc = CtcController::new(plant, CtcGains::paper_example());
+    let mut t_vsc = TVscController::new(plant, TVscGains::paper_example(), 1e-3).unwrap();
+    let mut ctc = CtcController::new(plant, CtcGains::paper_example(), 1e-3).unwrap();
     let mut ns_vsc = NsVscController::new(plant, ns_gains);
 
     let count = allocations(|| {
@@ -95,7 +95,7 @@ fn generated_functions_and_controller_steps_do_not_allocate() {
         black_box(plant.ctc(&q, &qd, &lambda, &x2_reference, &ctc_gains));
         black_box(plant.ctc_force_sensitivity(&q, &qd, &lambda, &x2_reference, &ctc_gains));
         for _ in 0..100 {
-            black_box(t_vsc.step(&q, &qd, &lambda, &x2_reference, 1e-3));
+            black_box(t_vsc.step(&q, &qd, &lambda, &x2_reference));
             black_box(ctc.step(&q, &qd, &lambda, &x2_reference));
             black_box(ns_vsc.step(&q, &qd, &joint_reference));
         }

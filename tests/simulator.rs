@@ -1,15 +1,14 @@
 //! The simulator against physics and against the generated model: its λ is the
 //! generated contact force of eq. (5), the constraint does not drift, a frictionless
-//! arm on its wall conserves energy, and sampled-data control converges to the
-//! continuous loop as the rate grows.
+//! arm on its wall conserves energy. The digital controller is in `tests/digital.rs`.
 
 #[allow(dead_code, reason = "each test crate uses part of the shared plants")]
 mod common;
 
 use common::plants::{PaperPlant, WallArm};
 use vsc::nalgebra::Vector2;
-use vsc::sim::{CtcLaw, Mode, OpenLoop, Options, Run, TVscLaw, simulate};
-use vsc::{CtcGains, PaperTrajectory, Plant, TVscGains};
+use vsc::sim::{CtcLaw, OpenLoop, Options, Run, TVscLaw, simulate};
+use vsc::{CtcGains, ForceFilter, PaperTrajectory, Plant, TVscGains};
 
 fn paper_start() -> (Vector2<f64>, Vector2<f64>) {
     (Vector2::new(1.0, -1.0), Vector2::new(-1.0, 0.5))
@@ -20,6 +19,8 @@ fn vsc_law() -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
         plant: PaperPlant::default(),
         gains: TVscGains::paper_example(),
         trajectory: PaperTrajectory,
+        force_filter: ForceFilter::Deadbeat,
+        mass_ratio: 1.0,
     }
 }
 
@@ -74,6 +75,7 @@ fn the_constraint_does_not_drift_over_the_example() {
         plant: PaperPlant::default(),
         gains: CtcGains::paper_example(),
         trajectory: PaperTrajectory,
+        force_filter: ForceFilter::Deadbeat,
     };
     for run in [
         simulate(&truth, &vsc_law(), &q0, &qd0, &Options::default()).unwrap(),
@@ -126,70 +128,4 @@ fn a_frictionless_arm_on_its_wall_conserves_energy_under_gravity() {
         worst <= 1e-7 * e0.abs(),
         "energy changed by {worst:e} of {e0}"
     );
-}
-
-/// The paper's VSC with force gain `g_f`.
-fn vsc_with_force_gain(g_f: f64) -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
-    let mut law = vsc_law();
-    law.gains.g_f[(0, 0)] = g_f;
-    law
-}
-
-#[test]
-fn sampled_data_control_converges_to_the_continuous_loop() {
-    // A force gain below one: with a held u the force reading lags one period, and
-    // the loop λ_k → λ_(k+1) has gain −G_f (see the next test).
-    let truth = PaperPlant {
-        alpha: 2.0,
-        beta: 2.0,
-        gamma: 2.0,
-    };
-    let (q0, qd0) = paper_start();
-    let law = vsc_with_force_gain(0.5);
-    let options = |mode| Options {
-        t_end: 1.0,
-        mode,
-        ..Options::default()
-    };
-    let continuous = simulate(&truth, &law, &q0, &qd0, &options(Mode::Continuous)).unwrap();
-    let distance = |rate: f64| {
-        let run: Run<2, 1> =
-            simulate(&truth, &law, &q0, &qd0, &options(Mode::Sampled { rate })).unwrap();
-        assert!(run.divergence.is_none(), "{rate} Hz: {:?}", run.divergence);
-        assert_eq!(run.samples.len(), continuous.samples.len());
-        run.samples
-            .iter()
-            .zip(&continuous.samples)
-            .map(|(s, c)| (s.q - c.q).amax())
-            .fold(0.0, f64::max)
-    };
-    let (slow, fast) = (distance(1000.0), distance(10_000.0));
-    println!("distance to the continuous loop: 1 kHz {slow:e}, 10 kHz {fast:e}");
-    assert!(
-        fast < 0.5 * slow,
-        "10 kHz ({fast:e}) is not closer than 1 kHz ({slow:e})"
-    );
-}
-
-#[test]
-fn a_force_gain_above_one_makes_the_sampled_force_loop_unstable() {
-    // λ responds to u at once, so a held u computed from the previous reading gives
-    // λ_(k+1) − λd ≈ −G_f (λ_k − λd): the paper's G_f = 100 diverges at any rate.
-    let truth = PaperPlant {
-        alpha: 2.0,
-        beta: 2.0,
-        gamma: 2.0,
-    };
-    let (q0, qd0) = paper_start();
-    let options = Options {
-        t_end: 0.5,
-        mode: Mode::Sampled { rate: 10_000.0 },
-        ..Options::default()
-    };
-    let run: Run<2, 1> =
-        simulate(&truth, &vsc_with_force_gain(100.0), &q0, &qd0, &options).unwrap();
-    let divergence = run
-        .divergence
-        .expect("the sampled force loop with G_f = 100 diverges");
-    assert!(divergence.t < 0.01, "{divergence}");
 }

@@ -1,9 +1,11 @@
 //! The paper's Example (Section IV) as closed loops: the two controllers with the
 //! paper's gains, its initial state, and the largest errors of a run.
 
-use vsc::nalgebra::{Matrix1, Vector2};
+use vsc::nalgebra::Vector2;
 use vsc::sim::{CtcLaw, Divergence, InvalidRun, Mode, Options, Run, TVscLaw, simulate};
-use vsc::{Ctc, CtcGains, PaperTrajectory, ReferenceSample, TVsc, TVscGains, Trajectory};
+use vsc::{
+    Ctc, CtcGains, ForceFilter, PaperTrajectory, ReferenceSample, TVsc, TVscGains, Trajectory,
+};
 
 /// The two controllers the Example compares.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,48 +37,53 @@ pub fn initial_state() -> (Vector2<f64>, Vector2<f64>) {
     (Vector2::new(1.0, -1.0), Vector2::new(-1.0, 0.5))
 }
 
-/// The paper's force feedback gain G_f of eq. (59) and (35).
-pub const PAPER_FORCE_GAIN: f64 = 100.0;
+/// The spacing of the recorded samples: 1 ms, or one control period if that is longer.
+pub fn output_step(mode: Mode) -> f64 {
+    match mode {
+        Mode::Sampled { rate } if rate < 1000.0 => 1.0 / rate,
+        _ => 1e-3,
+    }
+}
 
-/// Runs `controller` with the force feedback gain `force_gain` (G_f) and otherwise
-/// the paper's gains on the true `plant` over t ∈ [0, 4], samples every 1 ms. The
+/// Runs `controller` with the paper's gains on the true `plant` over t ∈ [0, 4],
+/// samples every [`output_step`], in `mode`; sampled, the force reading passes through the
+/// deadbeat filter `λf ← λf + (λm − λf) / (1 + G_f)` (docs/MATH.md, "The digital force
+/// loop"), and VSC's boundary layer is sized for true plants up to `mass_ratio` times
+/// lighter than the model (1: the model's own, "The sampled boundary layer"). The
 /// controller's model is `P::default()`, the nominal α = β = γ = 1; it tracks
 /// [`PaperTrajectory`] (q2d = t/2 − 1, λ_d = 3).
 pub fn run<P>(
     plant: &P,
     controller: Controller,
     mode: Mode,
-    force_gain: f64,
+    mass_ratio: f64,
 ) -> Result<Run<2, 1>, InvalidRun>
 where
-    P: Ctc<f64, 2, 1, 1> + TVsc<f64, 2, 1, 1> + Default,
+    P: Ctc<f64, 2, 1, 1> + TVsc<f64, 2, 1, 1> + Default + Clone,
 {
     let (q0, qd0) = initial_state();
-    let g_f = Matrix1::new(force_gain);
     let options = Options {
         mode,
+        output_step: output_step(mode),
         ..Options::default()
     };
     match controller {
         Controller::Ctc => {
             let law = CtcLaw {
                 plant: P::default(),
-                gains: CtcGains {
-                    g_f,
-                    ..CtcGains::paper_example()
-                },
+                gains: CtcGains::paper_example(),
                 trajectory: PaperTrajectory,
+                force_filter: ForceFilter::Deadbeat,
             };
             simulate(plant, &law, &q0, &qd0, &options)
         }
         Controller::Vsc => {
             let law = TVscLaw {
                 plant: P::default(),
-                gains: TVscGains {
-                    g_f,
-                    ..TVscGains::paper_example()
-                },
+                gains: TVscGains::paper_example(),
                 trajectory: PaperTrajectory,
+                force_filter: ForceFilter::Deadbeat,
+                mass_ratio,
             };
             simulate(plant, &law, &q0, &qd0, &options)
         }

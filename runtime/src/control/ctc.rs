@@ -2,6 +2,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::force_loop::{ForceFilter, ForceLoop, SamplingError};
 use super::trajectory::ReferenceSample;
 use crate::{Real, TransformedPlant};
 
@@ -14,6 +15,12 @@ pub struct CtcGains<R: Real, const M: usize, const P: usize> {
     pub g_d: SVector<R, P>,
     /// The force feedback gain G_f (m x m, symmetric, non-negative definite, so that
     /// `I + G_f` is invertible and the closed loop determines λ), eq. (59).
+    ///
+    /// Sampled, the force reading passes through the filter `λf ← λf + a (λm − λf)` of
+    /// [`CtcController`], and the loop is stable iff `0 < a (1 + g) < 2` for every
+    /// eigenvalue g of G_f; the default (deadbeat) `a = 1/(1 + G_f)` meets it for every
+    /// G_f at every rate. Fed back raw (`a = 1`), G_f must stay below 1
+    /// (`docs/MATH.md`, "The digital force loop").
     pub g_f: SMatrix<R, M, M>,
 }
 
@@ -56,22 +63,62 @@ pub trait Ctc<R: Real, const N: usize, const M: usize, const P: usize>:
     ) -> SMatrix<R, N, M>;
 }
 
-/// A computed torque controller: the nominal plant and the gains.
+/// A computed torque controller running every `period` seconds: the nominal plant, the
+/// gains and the force filter of the digital force loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CtcController<Pl, R: Real, const M: usize, const P: usize> {
     /// The nominal model.
     pub plant: Pl,
     /// The gains.
     pub gains: CtcGains<R, M, P>,
+    period: R,
+    force: ForceLoop<R, M>,
 }
 
 impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
-    /// A controller of `plant` with `gains`.
-    pub const fn new(plant: Pl, gains: CtcGains<R, M, P>) -> Self {
-        Self { plant, gains }
+    /// A controller of `plant` with `gains`, run every `period` seconds, with the
+    /// deadbeat force filter ([`ForceFilter::Deadbeat`]).
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError`] if `period` is not positive and finite or G_f breaks the rule
+    /// of the digital force loop (G_f symmetric with every eigenvalue above −1).
+    pub fn new(plant: Pl, gains: CtcGains<R, M, P>, period: R) -> Result<Self, SamplingError> {
+        Self::with_force_filter(plant, gains, period, ForceFilter::Deadbeat)
     }
 
-    /// The control input for the measured `q`, `q'`, `λ` and the reference sample.
+    /// A controller as [`CtcController::new`], with the force filter `filter`.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError`] if `period` is not positive and finite, or `filter` and G_f
+    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f.
+    pub fn with_force_filter(
+        plant: Pl,
+        gains: CtcGains<R, M, P>,
+        period: R,
+        filter: ForceFilter<R>,
+    ) -> Result<Self, SamplingError> {
+        Ok(Self {
+            force: ForceLoop::new(filter, &gains.g_f, period)?,
+            plant,
+            gains,
+            period,
+        })
+    }
+
+    /// The sampling period in seconds.
+    pub fn period(&self) -> R {
+        self.period
+    }
+
+    /// The force filter, with the filtered force λf the last step fed back.
+    pub fn force_loop(&self) -> &ForceLoop<R, M> {
+        &self.force
+    }
+
+    /// The control input to hold for the next period, from the measured `q`, `q'`, the
+    /// force reading `lambda` and the reference sample: `ctc` with the filtered force.
     pub fn step<const N: usize>(
         &mut self,
         q: &SVector<R, N>,
@@ -82,6 +129,7 @@ impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
     where
         Pl: Ctc<R, N, M, P>,
     {
-        self.plant.ctc(q, qd, lambda, reference, &self.gains)
+        let filtered = self.force.update(lambda);
+        self.plant.ctc(q, qd, &filtered, reference, &self.gains)
     }
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::force_loop::{ForceFilter, ForceLoop, SamplingError};
 use super::trajectory::ReferenceSample;
 use crate::{Real, TransformedPlant};
 
@@ -33,6 +34,8 @@ pub struct TVscGains<R: Real, const M: usize, const P: usize> {
     /// The sliding surface slopes C = diag(c_i > 0) of eq. (43) or (64).
     pub c: SVector<R, P>,
     /// The boundary layer floor ε1 > 0 of eq. (29) (or 0, with ε2 = 0, for `sgn`).
+    /// Sampled, [`TVscController`] raises it to the floor that keeps the discrete layer
+    /// stable, about `κ h Ŵ / 1.8` ([`TVscController::with_mass_ratio`]).
     pub epsilon1: R,
     /// The boundary layer growth ε2 ≥ 0: ε_i = max(ε1, ε2 |x2_i − x2d_i|).
     /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (45) (see
@@ -41,6 +44,12 @@ pub struct TVscGains<R: Real, const M: usize, const P: usize> {
     /// The switching bounds Ŵ_i > |W_i| of eq. (38)-(39) (and Corollary 3).
     pub w_hat: SVector<R, P>,
     /// The force feedback gain G_f (m x m, symmetric, non-negative definite), eq. (35).
+    ///
+    /// In continuous time any such G_f works. Sampled, the force reading passes
+    /// through the filter `λf ← λf + a (λm − λf)` of [`TVscController`], and the loop is
+    /// stable iff `0 < a (1 + g) < 2` for every eigenvalue g of G_f; the default
+    /// (deadbeat) `a = 1/(1 + G_f)` meets it for every G_f at every rate. Fed back raw
+    /// (`a = 1`), G_f must stay below 1 (`docs/MATH.md`, "The digital force loop").
     pub g_f: SMatrix<R, M, M>,
     /// The sliding surface.
     pub surface: Surface,
@@ -95,8 +104,11 @@ pub trait TVsc<R: Real, const N: usize, const M: usize, const P: usize>:
     ) -> SMatrix<R, N, M>;
 }
 
-/// A Theorem 2 / Corollary 3 controller: the nominal plant, the gains, and the
-/// integral of the tracking error for the integral surface.
+/// A Theorem 2 / Corollary 3 controller running every `period` seconds: the nominal
+/// plant, the gains, the force filter of the digital force loop, and the integral of
+/// the tracking error for the integral surface.
+///
+/// The README's "Running on a digital controller" shows one in a 1 kHz loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TVscController<Pl, R: Real, const M: usize, const P: usize> {
     /// The nominal model.
@@ -105,38 +117,138 @@ pub struct TVscController<Pl, R: Real, const M: usize, const P: usize> {
     pub gains: TVscGains<R, M, P>,
     /// ∫(x2 − x2d) dt so far.
     pub integral: SVector<R, P>,
+    period: R,
+    force: ForceLoop<R, M>,
+    layer_floor: R,
 }
 
 impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
-    /// A controller of `plant` with `gains`, its integral at zero.
-    pub fn new(plant: Pl, gains: TVscGains<R, M, P>) -> Self {
-        Self {
+    /// A controller of `plant` with `gains`, run every `period` seconds, with the
+    /// deadbeat force filter ([`ForceFilter::Deadbeat`]); its integral at zero.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError`] if `period` is not positive and finite or G_f breaks the rule
+    /// of the digital force loop (G_f symmetric with every eigenvalue above −1).
+    pub fn new(plant: Pl, gains: TVscGains<R, M, P>, period: R) -> Result<Self, SamplingError> {
+        Self::with_force_filter(plant, gains, period, ForceFilter::Deadbeat)
+    }
+
+    /// A controller as [`TVscController::new`], with the force filter `filter`.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError`] if `period` is not positive and finite, or `filter` and G_f
+    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f.
+    pub fn with_force_filter(
+        plant: Pl,
+        gains: TVscGains<R, M, P>,
+        period: R,
+        filter: ForceFilter<R>,
+    ) -> Result<Self, SamplingError> {
+        Ok(Self {
+            force: ForceLoop::new(filter, &gains.g_f, period)?,
+            layer_floor: sampled_layer_floor(&gains, period, 1.0)
+                .ok_or(SamplingError::MassRatio(1.0))?,
             plant,
             gains,
             integral: SVector::from([R::from_f64(0.0); P]),
-        }
+            period,
+        })
     }
 
-    /// The control input for the measured `q`, `q'`, `λ` and the reference sample;
-    /// then advances the integral of `x2 − x2d` by `dt` (explicit Euler, so `u` uses
-    /// the integral up to the start of the step).
+    /// The controller for true plants whose free-coordinate mass may be as small as
+    /// `1/mass_ratio` of the nominal model's: the largest eigenvalue κ of
+    /// `(E2 M̄ E2ᵀ)⁻¹ (E2 M̄⁰ E2ᵀ)` over the operating box (1, the default, for an exact
+    /// model; 10 for the paper's box α, β ∈ [0.1, 2]). Inside the boundary layer the
+    /// held input feeds back the velocity error with the gain `κ (Ŵ/ε + k C)` (k = 1
+    /// for the proportional surface, 2 for the integral one), and the sampled loop is
+    /// stable iff `h κ (Ŵ/ε + k C) < 2`; the controller keeps it at most 1.8 by raising
+    /// ε1 to `κ h Ŵ / (1.8 − κ k h C)` (the largest over the coordinates) where the
+    /// gains' ε1 is thinner (`docs/MATH.md`, "The sampled boundary layer").
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError::MassRatio`] if `mass_ratio` is not positive and finite, or so
+    /// large that `κ k h C ≥ 1.8`: then no boundary layer keeps the sampled surface
+    /// stable, and the rate must rise or C fall.
+    pub fn with_mass_ratio(mut self, mass_ratio: R) -> Result<Self, SamplingError> {
+        let kappa = mass_ratio.to_f64();
+        if !(kappa > 0.0 && kappa.is_finite()) {
+            return Err(SamplingError::MassRatio(kappa));
+        }
+        self.layer_floor = sampled_layer_floor(&self.gains, self.period, kappa)
+            .ok_or(SamplingError::MassRatio(kappa))?;
+        Ok(self)
+    }
+
+    /// The boundary layer floor ε1 the sampled law uses: the gains' ε1, or the floor of
+    /// [`TVscController::with_mass_ratio`] if that is wider.
+    pub fn boundary_layer(&self) -> R {
+        self.gains.epsilon1.max(self.layer_floor)
+    }
+
+    /// The sampling period in seconds.
+    pub fn period(&self) -> R {
+        self.period
+    }
+
+    /// The force filter, with the filtered force λf the last step fed back.
+    pub fn force_loop(&self) -> &ForceLoop<R, M> {
+        &self.force
+    }
+
+    /// The control input to hold for the next period, from the measured `q`, `q'`,
+    /// the force reading `lambda` and the reference sample: `t_vsc` with the filtered
+    /// force λf and the sampled boundary layer ([`TVscController::boundary_layer`]). Then advances the integral of `x2 − x2d` by one period (explicit
+    /// Euler, so `u` uses the integral up to the start of the step).
     pub fn step<const N: usize>(
         &mut self,
         q: &SVector<R, N>,
         qd: &SVector<R, N>,
         lambda: &SVector<R, M>,
         reference: &ReferenceSample<R, P, M>,
-        dt: R,
     ) -> SVector<R, N>
     where
         Pl: TVsc<R, N, M, P>,
     {
+        let filtered = self.force.update(lambda);
+        let gains = TVscGains {
+            epsilon1: self.boundary_layer(),
+            ..self.gains
+        };
         let u = self
             .plant
-            .t_vsc(q, qd, lambda, reference, &self.integral, &self.gains);
+            .t_vsc(q, qd, &filtered, reference, &self.integral, &gains);
         let (x2, _) = self.plant.chart(q, qd);
         let error = x2.zip_map(&reference.position, |x, xd| x - xd);
-        self.integral = self.integral.zip_map(&error, |i, e| i + e * dt);
+        let h = self.period;
+        self.integral = self.integral.zip_map(&error, |i, e| i + e * h);
         u
     }
+}
+
+/// The thinnest boundary layer whose sampled surface stays stable with a 10 % margin
+/// for true plants up to `mass_ratio` (κ) times lighter than the model: inside the
+/// layer the held input feeds back the velocity error with the gain `κ (Ŵ/ε + k C)`,
+/// `k = 1 + ι` (2 for the integral surface), and the sampled double integrator is
+/// stable iff `h κ (Ŵ/ε + k C) < 2`; so `ε ≥ κ h Ŵ / (1.8 − κ k h C)` for every
+/// coordinate.
+/// `None` if no layer can meet it: the rate is too slow for C at this κ.
+fn sampled_layer_floor<R: Real, const M: usize, const P: usize>(
+    gains: &TVscGains<R, M, P>,
+    period: R,
+    mass_ratio: f64,
+) -> Option<R> {
+    let h = period.to_f64();
+    let k = 1.0 + gains.surface.weight::<f64>();
+    let mut floor = 0.0f64;
+    for (w, c) in gains.w_hat.iter().zip(gains.c.iter()) {
+        let margin = 1.8 - mass_ratio * k * h * c.to_f64();
+        if margin.is_nan() || margin <= 0.0 {
+            return None;
+        }
+        floor = floor.max(mass_ratio * h * libm::fabs(w.to_f64()) / margin);
+    }
+    Some(R::from_f64(floor))
 }

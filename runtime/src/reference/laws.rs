@@ -246,9 +246,9 @@ mod tests {
     use super::super::{Reference, second_directional_derivative};
     use super::{e1, e2};
     use crate::{
-        Ctc, CtcController, CtcGains, NsVsc, NsVscController, NsVscGains, PaperTrajectory, Plant,
-        RawModel, RawTangent, Real, ReferenceSample, Surface, TVsc, TVscController, TVscGains,
-        Trajectory, TransformedPlant,
+        Ctc, CtcController, CtcGains, ForceFilter, NsVsc, NsVscController, NsVscGains,
+        PaperTrajectory, Plant, RawModel, RawTangent, Real, ReferenceSample, Surface, TVsc,
+        TVscController, TVscGains, Trajectory, TransformedPlant,
     };
 
     /// The largest absolute entry, at least 1.
@@ -1155,25 +1155,38 @@ mod tests {
                 epsilon1: 100.0,
                 ..TVscGains::paper_example()
             };
-            let mut controller = TVscController::new(reference_plant, gains);
+            let dt = 0.01;
+            let mut controller = TVscController::new(reference_plant, gains, dt).unwrap();
             assert_eq!(controller.integral, SVector::<f64, 1>::zeros());
-            let (dt, lambda) = (0.01, SVector::from([2.9]));
+            let lambda = SVector::from([2.9]);
             let mut integral = SVector::<f64, 1>::zeros();
+            // The deadbeat force filter from the first reading: λf ← λf + (λ − λf) / (1 + G_f).
+            let mut filtered = lambda;
             for step in 0..50 {
                 let t = f64::from(step) * dt;
                 let (q, qd) = paper_state(t);
                 let reference: ReferenceSample<f64, 1, 1> = PaperTrajectory.sample(t);
                 let before = controller.integral;
                 assert_eq!(before, integral);
-                let u = controller.step(&q, &qd, &lambda, &reference, dt);
-                // u uses the integral up to the start of the step.
-                let expected = reference_plant.t_vsc(&q, &qd, &lambda, &reference, &before, &gains);
+                let u = controller.step(&q, &qd, &lambda, &reference);
+                filtered[0] += (lambda[0] - filtered[0]) / 101.0; // stays at λ
+                assert!((controller.force_loop().filtered().unwrap() - filtered).amax() < 1e-15);
+                let filtered = controller.force_loop().filtered().unwrap();
+                // u uses the integral up to the start of the step and the filtered force.
+                let expected =
+                    reference_plant.t_vsc(&q, &qd, &filtered, &reference, &before, &gains);
                 assert_eq!(
                     u, expected,
                     "step {step}: u is t_vsc at the integral so far"
                 );
-                let without =
-                    reference_plant.t_vsc(&q, &qd, &lambda, &reference, &SVector::zeros(), &gains);
+                let without = reference_plant.t_vsc(
+                    &q,
+                    &qd,
+                    &filtered,
+                    &reference,
+                    &SVector::zeros(),
+                    &gains,
+                );
                 match surface {
                     Surface::Proportional => assert_eq!(u, without, "the integral is ignored"),
                     Surface::Integral if step > 0 => {
@@ -1202,7 +1215,18 @@ mod tests {
         let reference_plant = Reference(&plant);
         let ctc_gains = CtcGains::paper_example();
         let ns_gains = ns_vsc_gains::<2>(5.0, 0.01, 1.0);
-        let mut ctc = CtcController::new(reference_plant, ctc_gains);
+        // The raw reading (a = 1) is stable for G_f < 1, and then u is the law at λ.
+        let ctc_gains = CtcGains {
+            g_f: SMatrix::from([[0.5]]),
+            ..ctc_gains
+        };
+        let mut ctc = CtcController::with_force_filter(
+            reference_plant,
+            ctc_gains,
+            1e-3,
+            ForceFilter::Coefficient(1.0),
+        )
+        .unwrap();
         let mut ns_vsc = NsVscController::new(reference_plant, ns_gains);
         for t in [0.0, 0.5, 1.7, 3.2] {
             let (q, qd) = paper_state(t);

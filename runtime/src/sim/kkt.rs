@@ -1,4 +1,5 @@
-//! The constrained dynamics in KKT form, with Baumgarte drift control.
+//! The constrained dynamics: a rigid contact in KKT form with Baumgarte drift control,
+//! or a compliant contact.
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
@@ -78,4 +79,59 @@ where
             qdd: SVector::from_fn(|i, _| solution[i]),
             lambda: SVector::from_fn(|i, _| solution[N + i]),
         })
+}
+
+/// A compliant contact: a stiff spring-damper along the constraint normal,
+/// `λ = −k φ(q) − c J q'` (bilateral, like the paper's rigid constraint), instead of
+/// `φ = 0`. With `A = J M⁻¹ Jᵀ` the constraint coordinate then obeys
+/// `φ'' + c A φ' + k A φ = −A λ_rigid`, where `λ_rigid` is the rigid contact's force at
+/// the same state and input: φ settles at `−λ_rigid / k`, so as k grows (with the damping
+/// ratio `ζ = c √A / (2 √k)` held) φ = O(1/k) and λ → λ_rigid (`docs/MATH.md`, "Compliant contact").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Compliance {
+    /// Stiffness k, per unit of φ.
+    pub stiffness: f64,
+    /// Damping c, per unit of φ'.
+    pub damping: f64,
+}
+
+impl Compliance {
+    /// Stiffness `k` with damping for the damping ratio `zeta` at the effective
+    /// constraint mass `1/A = 1 / (J M⁻¹ Jᵀ)` given as `mass`: `c = 2 ζ √(k · mass)`.
+    pub fn with_damping_ratio(stiffness: f64, zeta: f64, mass: f64) -> Self {
+        Self {
+            stiffness,
+            damping: 2.0 * zeta * (stiffness * mass).sqrt(),
+        }
+    }
+}
+
+/// Solves `M q'' + F = u0 + B λ + Jᵀ λ + F_eq` with the contact force of the compliant
+/// contact, `λ = −k φ − c J q'`: a function of the state, so there is no algebraic
+/// loop. `None` if M is singular or the result not finite.
+pub fn solve_compliant<P, const N: usize, const M: usize>(
+    plant: &P,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    u0: &SVector<f64, N>,
+    b: &SMatrix<f64, N, M>,
+    f_eq: &SVector<f64, N>,
+    contact: Compliance,
+) -> Option<Acceleration<N, M>>
+where
+    P: Plant<f64, N, M>,
+{
+    let jacobian = plant.jacobian(q);
+    let lambda = -(plant.constraint(q) * contact.stiffness + jacobian * qd * contact.damping);
+    let force = u0 + (b + jacobian.transpose()) * lambda - plant.bias(q, qd) + f_eq;
+    let mass = plant.inertia(q);
+    let mass = DMatrix::from_fn(N, N, |i, j| mass[(i, j)]);
+    let solution = mass
+        .lu()
+        .solve(&DVector::from_column_slice(force.as_slice()))?;
+    let qdd: SVector<f64, N> = SVector::from_fn(|i, _| solution[i]);
+    qdd.iter()
+        .chain(lambda.iter())
+        .all(|x| x.is_finite())
+        .then_some(Acceleration { qdd, lambda })
 }

@@ -1,15 +1,53 @@
-//! Control laws as the simulator sees them: `u = u0 + B λ` at (t, q, q'), with the
-//! controller's own states.
+//! Control laws as the simulator sees them: in continuous time `u = u0 + B λ` at
+//! (t, q, q') with the law's own states; sampled, a digital controller that reads
+//! (q, q', λ) once per period and returns the input to hold.
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::{Ctc, CtcGains, NsVsc, NsVscGains, TVsc, TVscGains, Trajectory};
+use super::run::InvalidRun;
+use crate::{
+    Ctc, CtcController, CtcGains, ForceFilter, NsVsc, NsVscController, NsVscGains, TVsc,
+    TVscController, TVscGains, Trajectory,
+};
 
-/// A control law closed around the plant: affine in the measured contact force,
-/// `u = u0 + B λ`, with `K` internal states (the integral of x2 − x2d for the integral
-/// surface) whose rates it gives.
+/// What a digital controller reads at a control instant: the measured coordinates,
+/// velocities and contact force, with the simulation's sensor noise and delay.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading<const N: usize, const M: usize> {
+    /// Measured q.
+    pub q: SVector<f64, N>,
+    /// Measured q'.
+    pub qd: SVector<f64, N>,
+    /// Measured contact force λ.
+    pub lambda: SVector<f64, M>,
+}
+
+/// A digital controller: once per control period it reads the sensors and returns the
+/// input to hold until the next period. It sees the measured λ, so it may saturate,
+/// filter or log it.
+pub trait SampledLaw<const N: usize, const M: usize> {
+    /// The input to hold from `t` for one period, given `reading`.
+    fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N>;
+}
+
+impl<F, const N: usize, const M: usize> SampledLaw<N, M> for F
+where
+    F: FnMut(f64, &Reading<N, M>) -> SVector<f64, N>,
+{
+    fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N> {
+        self(t, reading)
+    }
+}
+
+/// A control law closed around the plant. In continuous time it is affine in the
+/// measured contact force, `u = u0 + B λ`, with `K` internal states (the integral of
+/// x2 − x2d for the integral surface) whose rates it gives; sampled, it is the digital
+/// controller [`Law::sampled`] builds.
 pub trait Law<const N: usize, const M: usize> {
-    /// The number of internal states.
+    /// The law as a digital controller.
+    type Sampled: SampledLaw<N, M>;
+
+    /// The number of internal states in continuous time.
     fn internal_len(&self) -> usize {
         0
     }
@@ -32,15 +70,36 @@ pub trait Law<const N: usize, const M: usize> {
         _rates: &mut [f64],
     ) {
     }
+
+    /// A digital controller of this law running every `period` seconds, its states
+    /// at rest.
+    ///
+    /// # Errors
+    ///
+    /// [`InvalidRun`] if the law cannot run at this period (a force loop that would be
+    /// unstable, [`SamplingError`](crate::SamplingError)).
+    fn sampled(&self, period: f64) -> Result<Self::Sampled, InvalidRun>;
 }
 
 /// A prescribed input `u(t)`, independent of the state and the force.
+#[derive(Clone)]
 pub struct OpenLoop<F>(pub F);
 
-impl<F, const N: usize, const M: usize> Law<N, M> for OpenLoop<F>
+impl<F, const N: usize, const M: usize> SampledLaw<N, M> for OpenLoop<F>
 where
     F: Fn(f64) -> SVector<f64, N>,
 {
+    fn step(&mut self, t: f64, _reading: &Reading<N, M>) -> SVector<f64, N> {
+        (self.0)(t)
+    }
+}
+
+impl<F, const N: usize, const M: usize> Law<N, M> for OpenLoop<F>
+where
+    F: Fn(f64) -> SVector<f64, N> + Clone,
+{
+    type Sampled = Self;
+
     fn affine(
         &self,
         t: f64,
@@ -50,6 +109,19 @@ where
     ) -> (SVector<f64, N>, SMatrix<f64, N, M>) {
         ((self.0)(t), SMatrix::zeros())
     }
+
+    fn sampled(&self, _period: f64) -> Result<Self, InvalidRun> {
+        Ok(self.clone())
+    }
+}
+
+/// A digital controller tracking a trajectory: the controller type of a law (which
+/// holds the nominal model, gains and states) and the reference it samples.
+pub struct Tracking<C, T> {
+    /// The controller.
+    pub controller: C,
+    /// The reference x2d(t), λ_d(t) (or q_d(t)).
+    pub trajectory: T,
 }
 
 /// McClamroch and Wang's computed torque controller with a nominal `plant` tracking
@@ -61,13 +133,17 @@ pub struct CtcLaw<Pl, T, const M: usize, const P: usize> {
     pub gains: CtcGains<f64, M, P>,
     /// The reference x2d(t), λ_d(t).
     pub trajectory: T,
+    /// The filter of the force reading when sampled (continuous time needs none).
+    pub force_filter: ForceFilter<f64>,
 }
 
 impl<Pl, T, const N: usize, const M: usize, const P: usize> Law<N, M> for CtcLaw<Pl, T, M, P>
 where
-    Pl: Ctc<f64, N, M, P>,
-    T: Trajectory<f64, P, M>,
+    Pl: Ctc<f64, N, M, P> + Clone,
+    T: Trajectory<f64, P, M> + Clone,
 {
+    type Sampled = Tracking<CtcController<Pl, f64, M, P>, T>;
+
     fn affine(
         &self,
         t: f64,
@@ -83,10 +159,37 @@ where
                 .ctc_force_sensitivity(q, qd, &zero, &reference, &self.gains),
         )
     }
+
+    fn sampled(&self, period: f64) -> Result<Self::Sampled, InvalidRun> {
+        let controller = CtcController::with_force_filter(
+            self.plant.clone(),
+            self.gains,
+            period,
+            self.force_filter,
+        )
+        .map_err(|e| InvalidRun(e.to_string()))?;
+        Ok(Tracking {
+            controller,
+            trajectory: self.trajectory.clone(),
+        })
+    }
 }
 
-/// Theorem 2 / Corollary 3 with a nominal `plant` tracking `trajectory`; its internal
-/// states are ∫(x2 − x2d) dt.
+impl<Pl, T, const N: usize, const M: usize, const P: usize> SampledLaw<N, M>
+    for Tracking<CtcController<Pl, f64, M, P>, T>
+where
+    Pl: Ctc<f64, N, M, P>,
+    T: Trajectory<f64, P, M>,
+{
+    fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N> {
+        let reference = self.trajectory.sample(t);
+        self.controller
+            .step(&reading.q, &reading.qd, &reading.lambda, &reference)
+    }
+}
+
+/// Theorem 2 / Corollary 3 with a nominal `plant` tracking `trajectory`; in continuous
+/// time its internal states are ∫(x2 − x2d) dt.
 pub struct TVscLaw<Pl, T, const M: usize, const P: usize> {
     /// The nominal model.
     pub plant: Pl,
@@ -94,13 +197,20 @@ pub struct TVscLaw<Pl, T, const M: usize, const P: usize> {
     pub gains: TVscGains<f64, M, P>,
     /// The reference x2d(t), λ_d(t).
     pub trajectory: T,
+    /// The filter of the force reading when sampled (continuous time needs none).
+    pub force_filter: ForceFilter<f64>,
+    /// When sampled, the bound κ of nominal over true free-coordinate mass that sizes
+    /// the boundary layer ([`TVscController::with_mass_ratio`]); 1 for an exact model.
+    pub mass_ratio: f64,
 }
 
 impl<Pl, T, const N: usize, const M: usize, const P: usize> Law<N, M> for TVscLaw<Pl, T, M, P>
 where
-    Pl: TVsc<f64, N, M, P>,
-    T: Trajectory<f64, P, M>,
+    Pl: TVsc<f64, N, M, P> + Clone,
+    T: Trajectory<f64, P, M> + Clone,
 {
+    type Sampled = Tracking<TVscController<Pl, f64, M, P>, T>;
+
     fn internal_len(&self) -> usize {
         P
     }
@@ -131,6 +241,34 @@ where
             *rate = x2[i] - reference.position[i];
         }
     }
+
+    fn sampled(&self, period: f64) -> Result<Self::Sampled, InvalidRun> {
+        let controller = TVscController::with_force_filter(
+            self.plant.clone(),
+            self.gains,
+            period,
+            self.force_filter,
+        )
+        .and_then(|c| c.with_mass_ratio(self.mass_ratio))
+        .map_err(|e| InvalidRun(e.to_string()))?;
+        Ok(Tracking {
+            controller,
+            trajectory: self.trajectory.clone(),
+        })
+    }
+}
+
+impl<Pl, T, const N: usize, const M: usize, const P: usize> SampledLaw<N, M>
+    for Tracking<TVscController<Pl, f64, M, P>, T>
+where
+    Pl: TVsc<f64, N, M, P>,
+    T: Trajectory<f64, P, M>,
+{
+    fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N> {
+        let reference = self.trajectory.sample(t);
+        self.controller
+            .step(&reading.q, &reading.qd, &reading.lambda, &reference)
+    }
 }
 
 /// Theorem 1 with a nominal `plant` tracking the joint trajectory `trajectory`; it does
@@ -146,9 +284,11 @@ pub struct NsVscLaw<Pl, T, const N: usize> {
 
 impl<Pl, T, const N: usize, const M: usize> Law<N, M> for NsVscLaw<Pl, T, N>
 where
-    Pl: NsVsc<f64, N, M>,
-    T: Trajectory<f64, N, M>,
+    Pl: NsVsc<f64, N, M> + Clone,
+    T: Trajectory<f64, N, M> + Clone,
 {
+    type Sampled = Tracking<NsVscController<Pl, f64, N>, T>;
+
     fn affine(
         &self,
         t: f64,
@@ -161,5 +301,24 @@ where
             self.plant.ns_vsc(q, qd, &reference, &self.gains),
             SMatrix::zeros(),
         )
+    }
+
+    fn sampled(&self, _period: f64) -> Result<Self::Sampled, InvalidRun> {
+        Ok(Tracking {
+            controller: NsVscController::new(self.plant.clone(), self.gains),
+            trajectory: self.trajectory.clone(),
+        })
+    }
+}
+
+impl<Pl, T, const N: usize, const M: usize> SampledLaw<N, M>
+    for Tracking<NsVscController<Pl, f64, N>, T>
+where
+    Pl: NsVsc<f64, N, M>,
+    T: Trajectory<f64, N, M>,
+{
+    fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N> {
+        let reference = self.trajectory.sample(t);
+        self.controller.step(&reading.q, &reading.qd, &reference)
     }
 }

@@ -15,15 +15,21 @@
 //! - **continuous**: the measured force is the instantaneous λ, and the algebraic loop
 //!   `u = u0 + B λ` is solved together with the plant (the paper's closed loop, eq.
 //!   62-63 and 67-68);
-//! - **sampled-data**: u is computed from the force reading at each control instant
-//!   and held for one control period, as a digital controller runs.
+//! - **sampled-data**: the law runs as a digital controller ([`Law::sampled`], the same
+//!   controller types a robot runs): at each control instant it reads q, q' and λ,
+//!   with seeded sensor noise and a measurement delay of whole periods if asked, and
+//!   its input, clipped to the actuator limits, is held for one period.
+//!
+//! The contact is rigid (KKT) or compliant (a stiff spring-damper along the constraint
+//! normal, [`Compliance`]), in either mode.
 
 mod kkt;
 mod laws;
 mod run;
 
-pub use kkt::{Acceleration, Baumgarte};
-pub use laws::{CtcLaw, Law, NsVscLaw, OpenLoop, TVscLaw};
+pub use kkt::{Acceleration, Baumgarte, Compliance};
+pub use laws::{CtcLaw, Law, NsVscLaw, OpenLoop, Reading, SampledLaw, TVscLaw, Tracking};
 pub use run::{
-    Disturbance, Divergence, InvalidRun, Mode, Options, Run, Sample, friction, simulate,
+    Contact, Disturbance, Divergence, ForceSensor, InvalidRun, Mode, Options, Run, Sample,
+    SensorNoise, friction, simulate,
 };

@@ -1,12 +1,16 @@
 //! Running a closed loop: options, the integrator, the recorded samples, divergence.
 
+use std::collections::VecDeque;
 use std::fmt;
 
 use nalgebra::{SMatrix, SVector};
 use ode_solvers::{Dopri5, OutputType, System};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
 
-use super::kkt::{self, Acceleration, Baumgarte};
-use super::laws::Law;
+use super::kkt::{self, Acceleration, Baumgarte, Compliance};
+use super::laws::{Law, Reading, SampledLaw};
 use crate::Plant;
 
 /// Unmodelled dynamics `F_eq(t, q, q')` of Corollary 3 (eq. 48), added to the true
@@ -32,12 +36,54 @@ pub enum Mode {
     /// The law reads the instantaneous contact force; `u = u0 + B λ` is solved with the
     /// plant.
     Continuous,
-    /// The law runs at `rate` Hz: u is computed from the force reading at each control
-    /// instant and held for one period; internal states advance by explicit Euler.
+    /// The law runs at `rate` Hz as the digital controller of [`Law::sampled`]: at each
+    /// control instant it reads q, q' and λ (with [`Options::noise`] and
+    /// [`Options::delay`]) and its input, clipped to [`Options::actuator_limits`], is
+    /// held for one period. Before the first instant the input is the continuous law's
+    /// at t = 0 (the loop at rest), so the first force reading is the paper's closed
+    /// loop's.
     Sampled {
         /// Control rate in Hz.
         rate: f64,
     },
+}
+
+/// The contact between the plant and its constraint.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Contact {
+    /// φ(q) = 0 exactly: λ from the KKT system with [`Options::drift`] control.
+    #[default]
+    Rigid,
+    /// A stiff spring-damper along the constraint normal (see [`Compliance`]).
+    Compliant(Compliance),
+}
+
+/// What the force sensor reports at a control instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ForceSensor {
+    /// The contact force at that instant, before the new input acts.
+    Instantaneous,
+    /// The mean contact force over the control period that just ended: an
+    /// integrate-and-dump sensor, the limit of an anti-aliasing filter matched to the
+    /// rate. Under a held input the force ramps within each period; the loop then
+    /// regulates the ramp's mean, not its end.
+    #[default]
+    PeriodMean,
+}
+
+/// Gaussian sensor noise: standard deviations of the q, q' and λ readings (one for
+/// every component), and the seed that makes a run reproducible.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SensorNoise {
+    /// Standard deviation of each q reading.
+    pub q: f64,
+    /// Standard deviation of each q' reading.
+    pub qd: f64,
+    /// Standard deviation of each λ reading.
+    pub lambda: f64,
+    /// The seed of the noise (ChaCha8, so the same seed gives the same run on every
+    /// platform).
+    pub seed: u64,
 }
 
 /// What to simulate and how.
@@ -60,11 +106,23 @@ pub struct Options<const N: usize> {
     pub disturbance: Option<Disturbance<N>>,
     /// The most integration steps one run (or one control period) may take.
     pub max_steps: u32,
+    /// Rigid or compliant contact.
+    pub contact: Contact,
+    /// Per-coordinate actuator limits, `|u_i| ≤ limit_i` (sampled mode).
+    pub actuator_limits: Option<SVector<f64, N>>,
+    /// Sensor noise on the readings (sampled mode).
+    pub noise: SensorNoise,
+    /// What the force sensor reports (sampled mode).
+    pub force_sensor: ForceSensor,
+    /// The readings reach the controller this many control periods late (sampled
+    /// mode); before that many periods have passed, it sees the first reading.
+    pub delay: usize,
 }
 
 impl<const N: usize> Default for Options<N> {
     /// The paper's Example horizon: t ∈ [0, 4], samples every 1 ms, tolerances 1e-10,
-    /// continuous mode, bound 1e3.
+    /// continuous mode, bound 1e3, rigid contact, no actuator limits, noise or delay,
+    /// a force sensor that reports the mean over each control period.
     fn default() -> Self {
         Self {
             t_end: 4.0,
@@ -76,6 +134,11 @@ impl<const N: usize> Default for Options<N> {
             bound: 1e3,
             disturbance: None,
             max_steps: 10_000_000,
+            contact: Contact::Rigid,
+            actuator_limits: None,
+            noise: SensorNoise::default(),
+            force_sensor: ForceSensor::PeriodMean,
+            delay: 0,
         }
     }
 }
@@ -83,16 +146,21 @@ impl<const N: usize> Default for Options<N> {
 /// The state and signals at one recorded instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<const N: usize, const M: usize> {
-    /// Time.
+    /// Time: `k · output_step`, exactly as the recorded instant's index gives it.
     pub t: f64,
     /// Coordinates.
     pub q: SVector<f64, N>,
     /// Velocities.
     pub qd: SVector<f64, N>,
-    /// The contact force the plant exerts.
+    /// The contact force the plant exerts (sampled: under the input applied from `t`).
     pub lambda: SVector<f64, M>,
+    /// The force reading the law was given (sampled: with noise and delay; continuous:
+    /// λ itself).
+    pub lambda_measured: SVector<f64, M>,
     /// The applied control input.
     pub u: SVector<f64, N>,
+    /// The input the law asked for, before the actuator limits.
+    pub u_commanded: SVector<f64, N>,
     /// Constraint drift |φ(q)| (max norm).
     pub drift_position: f64,
     /// Velocity drift |J q'| (max norm).
@@ -122,6 +190,9 @@ pub struct Run<const N: usize, const M: usize> {
     pub samples: Vec<Sample<N, M>>,
     /// `Some` if the run stopped before `t_end`.
     pub divergence: Option<Divergence>,
+    /// For each coordinate, how long (s) its actuator was saturated: the control
+    /// periods in which the law asked for more than [`Options::actuator_limits`].
+    pub saturated: SVector<f64, N>,
 }
 
 impl<const N: usize, const M: usize> Run<N, M> {
@@ -148,8 +219,8 @@ impl std::error::Error for InvalidRun {}
 ///
 /// # Errors
 ///
-/// [`InvalidRun`] for an inconsistent initial state or options; a divergence is not an
-/// error but part of the [`Run`].
+/// [`InvalidRun`] for an inconsistent initial state or options, or a law that cannot
+/// run at the sampling period; a divergence is not an error but part of the [`Run`].
 pub fn simulate<P, L, const N: usize, const M: usize>(
     plant: &P,
     law: &L,
@@ -171,18 +242,32 @@ where
     if !(options.t_end > 0.0 && options.output_step > 0.0) {
         return Err(InvalidRun("t_end and output_step must be positive".into()));
     }
+    check_robot_options(options)?;
     let closed = Closed {
         plant,
-        law,
         options,
         stopped: None,
     };
     match options.mode {
-        Mode::Continuous => Ok(closed.continuous(q0, qd0)),
+        Mode::Continuous => {
+            if options.actuator_limits.is_some()
+                || options.noise != SensorNoise::default()
+                || options.delay > 0
+            {
+                return Err(InvalidRun(
+                    "actuator limits, sensor noise and measurement delay model a digital \
+                     controller: use Mode::Sampled (continuous mode solves the algebraic \
+                     loop with the exact force)"
+                        .into(),
+                ));
+            }
+            Ok(closed.continuous(law, q0, qd0))
+        }
         Mode::Sampled { rate } => {
             let period = 1.0 / rate;
             let per_output = (options.output_step / period).round();
             if !(rate > 0.0
+                && rate.is_finite()
                 && per_output >= 1.0
                 && (per_output * period - options.output_step).abs() < 1e-12)
             {
@@ -191,32 +276,79 @@ where
                     options.output_step
                 )));
             }
-            Ok(closed.sampled(q0, qd0, period, per_output as usize))
+            let mut controller = law.sampled(period)?;
+            let internal = vec![0.0; law.internal_len()];
+            let Some((_, before)) = closed.closed_loop(law, 0.0, q0, qd0, &internal) else {
+                return Err(InvalidRun(
+                    "the closed loop is singular or non-finite at the initial state".into(),
+                ));
+            };
+            Ok(closed.sampled(
+                &mut controller,
+                before,
+                q0,
+                qd0,
+                period,
+                per_output as usize,
+            ))
         }
     }
 }
 
-/// The plant and the law, and the reason the integrator was stopped, if it was.
-struct Closed<'a, P, L, const N: usize, const M: usize> {
+/// Checks the actuator limits, the noise and the contact of `options`.
+fn check_robot_options<const N: usize>(options: &Options<N>) -> Result<(), InvalidRun> {
+    if let Some(limits) = &options.actuator_limits
+        && !limits.iter().all(|&l| l >= 0.0)
+    {
+        return Err(InvalidRun(format!(
+            "every actuator limit must be a non-negative number, not {:?}",
+            limits.as_slice()
+        )));
+    }
+    let noise = options.noise;
+    if ![noise.q, noise.qd, noise.lambda]
+        .iter()
+        .all(|&sigma| sigma >= 0.0 && sigma.is_finite())
+    {
+        return Err(InvalidRun(format!(
+            "sensor noise standard deviations must be non-negative and finite, not {noise:?}"
+        )));
+    }
+    if let Contact::Compliant(c) = options.contact
+        && !(c.stiffness > 0.0
+            && c.stiffness.is_finite()
+            && c.damping >= 0.0
+            && c.damping.is_finite())
+    {
+        return Err(InvalidRun(format!(
+            "a compliant contact needs a positive finite stiffness and a non-negative \
+                 finite damping, not {c:?}"
+        )));
+    }
+    Ok(())
+}
+
+/// The true plant, the options, and the reason the integrator was stopped, if it was.
+struct Closed<'a, P, const N: usize, const M: usize> {
     plant: &'a P,
-    law: &'a L,
     options: &'a Options<N>,
     stopped: Option<Divergence>,
 }
 
-/// Integrates `system` from `t0` to `t1`, recording the state every `dx`: the outcome
-/// and the recorded times and states.
+/// Integrates `system` from `t0` to `t1`, recording the state every `dx` (`Some`,
+/// interpolated) or at the end of every step (`None`, exact): the outcome and the
+/// recorded states.
 fn integrate<S: System<f64, State>, const N: usize>(
     options: &Options<N>,
     system: S,
-    (t0, t1, dx): (f64, f64, f64),
+    (t0, t1, dx): (f64, f64, Option<f64>),
     y0: State,
-) -> (Result<(), String>, Vec<f64>, Vec<State>) {
+) -> (Result<(), String>, Vec<State>) {
     let mut integrator = Dopri5::from_param(
         system,
         t0,
         t1,
-        dx,
+        dx.unwrap_or(t1 - t0),
         y0,
         options.rtol,
         options.atol,
@@ -230,17 +362,17 @@ fn integrate<S: System<f64, State>, const N: usize>(
         // The stiffness test would stop a boundary-layer controller's run early; the
         // error control keeps the step stable anyway.
         u32::MAX,
-        OutputType::Dense,
+        if dx.is_some() {
+            OutputType::Dense
+        } else {
+            OutputType::Sparse
+        },
     );
     let outcome = integrator
         .integrate()
         .map(|_| ())
         .map_err(|e| e.to_string());
-    (
-        outcome,
-        integrator.x_out().clone(),
-        integrator.y_out().clone(),
-    )
+    (outcome, integrator.y_out().clone())
 }
 
 /// `[q; q'; internal]` as the integrator's state.
@@ -252,10 +384,82 @@ fn split<const N: usize>(y: &State) -> (SVector<f64, N>, SVector<f64, N>, &[f64]
     (q, qd, &y.as_slice()[2 * N..])
 }
 
-impl<P, L, const N: usize, const M: usize> Closed<'_, P, L, N, M>
+/// `[q; q'; 0…]` with `internal` zeros.
+fn initial_state<const N: usize>(
+    q0: &SVector<f64, N>,
+    qd0: &SVector<f64, N>,
+    internal: usize,
+) -> State {
+    State::from_iterator(
+        2 * N + internal,
+        q0.iter()
+            .chain(qd0.iter())
+            .copied()
+            .chain(std::iter::repeat_n(0.0, internal)),
+    )
+}
+
+/// The readings of a sampled run: seeded Gaussian noise, then a delay line.
+struct Sensors<const N: usize, const M: usize> {
+    noise: SensorNoise,
+    rng: ChaCha8Rng,
+    delayed: VecDeque<Reading<N, M>>,
+    delay: usize,
+}
+
+impl<const N: usize, const M: usize> Sensors<N, M> {
+    fn new(noise: SensorNoise, delay: usize) -> Self {
+        Self {
+            noise,
+            rng: ChaCha8Rng::seed_from_u64(noise.seed),
+            delayed: VecDeque::with_capacity(delay + 1),
+            delay,
+        }
+    }
+
+    /// Reads the true `(q, q', λ)` now and returns what the controller sees: the
+    /// reading `delay` periods ago (the first one until then).
+    fn read(
+        &mut self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        lambda: &SVector<f64, M>,
+    ) -> Reading<N, M> {
+        let noise = self.noise;
+        let reading = Reading {
+            q: q.map(|x| x + noise.q * self.gaussian()),
+            qd: qd.map(|x| x + noise.qd * self.gaussian()),
+            lambda: lambda.map(|x| x + noise.lambda * self.gaussian()),
+        };
+        self.delayed.push_back(reading);
+        if self.delayed.len() > self.delay + 1 {
+            self.delayed.pop_front();
+        }
+        self.delayed[0]
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.rng)
+    }
+}
+
+/// `u` clipped to `±limits`, and which coordinates were clipped. NaN passes through.
+fn saturate<const N: usize>(
+    u: &SVector<f64, N>,
+    limits: Option<&SVector<f64, N>>,
+) -> (SVector<f64, N>, SVector<bool, N>) {
+    match limits {
+        None => (*u, SVector::from([false; N])),
+        Some(limits) => (
+            u.zip_map(limits, |x, l| if x.abs() > l { l.copysign(x) } else { x }),
+            u.zip_map(limits, |x, l| x.abs() > l),
+        ),
+    }
+}
+
+impl<P, const N: usize, const M: usize> Closed<'_, P, N, M>
 where
     P: Plant<f64, N, M>,
-    L: Law<N, M>,
 {
     fn disturbance(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         self.options
@@ -264,17 +468,33 @@ where
             .map_or_else(SVector::zeros, |f| f(t, q, qd))
     }
 
-    /// q'', λ and u at `t` with the algebraic loop `u = u0 + B λ` solved.
-    fn closed_loop(
+    /// q'' and λ at `t` under `u = u0 + B λ`, for the rigid or the compliant contact.
+    fn dynamics(
         &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        u0: &SVector<f64, N>,
+        b: &SMatrix<f64, N, M>,
+    ) -> Option<Acceleration<N, M>> {
+        let f_eq = self.disturbance(t, q, qd);
+        match self.options.contact {
+            Contact::Rigid => kkt::solve(self.plant, q, qd, u0, b, &f_eq, self.options.drift),
+            Contact::Compliant(c) => kkt::solve_compliant(self.plant, q, qd, u0, b, &f_eq, c),
+        }
+    }
+
+    /// q'', λ and u at `t` with the algebraic loop `u = u0 + B λ` solved.
+    fn closed_loop<L: Law<N, M>>(
+        &self,
+        law: &L,
         t: f64,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         internal: &[f64],
     ) -> Option<(Acceleration<N, M>, SVector<f64, N>)> {
-        let (u0, b) = self.law.affine(t, q, qd, internal);
-        let f_eq = self.disturbance(t, q, qd);
-        let acceleration = kkt::solve(self.plant, q, qd, &u0, &b, &f_eq, self.options.drift)?;
+        let (u0, b) = law.affine(t, q, qd, internal);
+        let acceleration = self.dynamics(t, q, qd, &u0, &b)?;
         Some((acceleration, u0 + b * acceleration.lambda))
     }
 
@@ -286,68 +506,88 @@ where
         qd: &SVector<f64, N>,
         u: &SVector<f64, N>,
     ) -> Option<Acceleration<N, M>> {
-        let f_eq = self.disturbance(t, q, qd);
-        kkt::solve(
-            self.plant,
-            q,
-            qd,
-            u,
-            &SMatrix::zeros(),
-            &f_eq,
-            self.options.drift,
-        )
+        self.dynamics(t, q, qd, u, &SMatrix::zeros())
     }
 
+    /// The sample at `t`, if every number is finite and q, q' within the bound.
     fn sample(
         &self,
         t: f64,
-        q: SVector<f64, N>,
-        qd: SVector<f64, N>,
-        lambda: SVector<f64, M>,
-        u: SVector<f64, N>,
+        state: (SVector<f64, N>, SVector<f64, N>),
+        signals: Signals<N, M>,
     ) -> Option<Sample<N, M>> {
+        let (q, qd) = state;
         let bound = self.options.bound;
         let valid = q
             .iter()
             .chain(qd.iter())
             .all(|x| x.is_finite() && x.abs() <= bound)
-            && lambda.iter().chain(u.iter()).all(|x| x.is_finite());
+            && signals
+                .lambda
+                .iter()
+                .chain(signals.lambda_measured.iter())
+                .chain(signals.u.iter())
+                .chain(signals.u_commanded.iter())
+                .all(|x| x.is_finite());
         valid.then(|| Sample {
             t,
             q,
             qd,
-            lambda,
-            u,
+            lambda: signals.lambda,
+            lambda_measured: signals.lambda_measured,
+            u: signals.u,
+            u_commanded: signals.u_commanded,
             drift_position: self.plant.constraint(&q).amax(),
             drift_velocity: (self.plant.jacobian(&q) * qd).amax(),
         })
     }
 
-    fn initial_state(&self, q0: &SVector<f64, N>, qd0: &SVector<f64, N>) -> State {
-        let internal = self.law.internal_len();
-        State::from_iterator(
-            2 * N + internal,
-            q0.iter()
-                .chain(qd0.iter())
-                .copied()
-                .chain(std::iter::repeat_n(0.0, internal)),
-        )
-    }
-
-    fn continuous(mut self, q0: &SVector<f64, N>, qd0: &SVector<f64, N>) -> Run<N, M> {
-        let y0 = self.initial_state(q0, qd0);
+    fn continuous<L: Law<N, M>>(
+        mut self,
+        law: &L,
+        q0: &SVector<f64, N>,
+        qd0: &SVector<f64, N>,
+    ) -> Run<N, M> {
+        let y0 = initial_state(q0, qd0, law.internal_len());
         let options = self.options;
-        let span = (0.0, options.t_end, options.output_step);
-        let (outcome, times, states) = integrate(options, ContinuousSystem(&mut self), span, y0);
+        // One output step past the end: ode_solvers interpolates its last dense output
+        // point from the wrong step (a compliant contact's φ there was off by 60 %), so
+        // the end is taken as an interior point.
+        let outputs = (options.t_end / options.output_step).round() as usize + 1;
+        let span = (
+            0.0,
+            options.t_end + options.output_step,
+            Some(options.output_step),
+        );
+        let (outcome, states) = integrate(
+            options,
+            ContinuousSystem {
+                closed: &mut self,
+                law,
+            },
+            span,
+            y0,
+        );
         let mut run = Run {
-            samples: Vec::with_capacity(times.len()),
+            samples: Vec::with_capacity(outputs),
             divergence: None,
+            saturated: SVector::zeros(),
         };
-        for (&t, y) in times.iter().zip(&states) {
+        for (k, y) in states.iter().enumerate().take(outputs) {
+            // The integrator's grid accumulates rounding; the k-th output is at k·dx.
+            let t = (k as f64 * options.output_step).min(options.t_end);
             let (q, qd, internal) = split::<N>(y);
             let sample = self
-                .closed_loop(t, &q, &qd, internal)
-                .and_then(|(a, u)| self.sample(t, q, qd, a.lambda, u));
+                .closed_loop(law, t, &q, &qd, internal)
+                .and_then(|(a, u)| {
+                    let signals = Signals {
+                        lambda: a.lambda,
+                        lambda_measured: a.lambda,
+                        u,
+                        u_commanded: u,
+                    };
+                    self.sample(t, (q, qd), signals)
+                });
             match sample {
                 Some(sample) => run.samples.push(sample),
                 None => {
@@ -360,6 +600,8 @@ where
             }
         }
         run.divergence = match (outcome, self.stopped.take()) {
+            // Whatever happened past the end does not count.
+            _ if run.samples.len() == outputs => None,
             (_, Some(stopped)) => Some(stopped),
             (Err(reason), None) => Some(Divergence {
                 t: run.last_good().map_or(0.0, |s| s.t),
@@ -370,80 +612,103 @@ where
         run
     }
 
-    fn sampled(
+    /// The digital loop: at every `t = k · period` read the sensors, step the
+    /// controller, clip and hold its input for one period; record every
+    /// `per_output`-th instant. `before` is the input held before t = 0.
+    fn sampled<S: SampledLaw<N, M>>(
         mut self,
+        controller: &mut S,
+        before: SVector<f64, N>,
         q0: &SVector<f64, N>,
         qd0: &SVector<f64, N>,
         period: f64,
         per_output: usize,
     ) -> Run<N, M> {
-        let mut y = self.initial_state(q0, qd0);
-        let periods = (self.options.t_end / period).round() as usize;
+        let options = self.options;
+        let periods = (options.t_end / period).round() as usize;
         let mut run = Run {
-            samples: Vec::new(),
+            samples: Vec::with_capacity(periods / per_output + 1),
             divergence: None,
+            saturated: SVector::zeros(),
         };
-        let (q, qd, internal) = split::<N>(&y);
-        // The first force reading: the loop closed at t = 0.
-        let Some((start, u)) = self.closed_loop(0.0, &q, &qd, internal) else {
-            run.divergence = Some(Divergence {
-                t: 0.0,
-                reason: "the KKT system is singular".into(),
-            });
-            return run;
-        };
-        if let Some(sample) = self.sample(0.0, q, qd, start.lambda, u) {
-            run.samples.push(sample);
-        }
-        let mut reading = start.lambda;
-        for k in 0..periods {
+        let mut sensors = Sensors::new(options.noise, options.delay);
+        let mut y = initial_state(q0, qd0, 0);
+        let mut applied = before;
+        let mut mean_force = None;
+        for k in 0..=periods {
             let t = k as f64 * period;
-            let (q, qd, internal) = split::<N>(&y);
-            let (u0, b) = self.law.affine(t, &q, &qd, internal);
-            let u = u0 + b * reading;
-            let mut rates = vec![0.0; self.law.internal_len()];
-            self.law.internal_rates(t, &q, &qd, &mut rates);
-            let options = self.options;
-            let held = HeldSystem {
-                closed: &mut self,
-                u,
+            let (q, qd, _) = split::<N>(&y);
+            let stop = |reason: &str| Divergence {
+                t,
+                reason: reason.into(),
             };
-            let (outcome, _, states) = integrate(options, held, (t, t + period, period), y.clone());
-            let end = states.last().cloned();
-            let t_next = (k + 1) as f64 * period;
-            let next = match (outcome, end, self.stopped.take()) {
-                (Ok(_), Some(end), None) => end,
+            // The force now, under the input held over the last period.
+            let Some(before) = self.held(t, &q, &qd, &applied) else {
+                run.divergence = Some(stop("the plant's dynamics are singular or non-finite"));
+                return run;
+            };
+            let sensed = match (options.force_sensor, mean_force) {
+                (ForceSensor::PeriodMean, Some(mean)) => mean,
+                _ => before.lambda,
+            };
+            let reading = sensors.read(&q, &qd, &sensed);
+            let commanded = controller.step(t, &reading);
+            let (clipped, saturated) = saturate(&commanded, options.actuator_limits.as_ref());
+            applied = clipped;
+            if k < periods {
+                run.saturated += saturated.map(|s| if s { period } else { 0.0 });
+            }
+            if !applied.iter().all(|x| x.is_finite()) {
+                run.divergence = Some(stop("the law returned a non-finite input"));
+                return run;
+            }
+            if k % per_output == 0 {
+                let Some(after) = self.held(t, &q, &qd, &applied) else {
+                    run.divergence = Some(stop("the plant's dynamics are singular or non-finite"));
+                    return run;
+                };
+                let signals = Signals {
+                    lambda: after.lambda,
+                    lambda_measured: reading.lambda,
+                    u: applied,
+                    u_commanded: commanded,
+                };
+                match self.sample(t, (q, qd), signals) {
+                    Some(sample) => run.samples.push(sample),
+                    None => {
+                        run.divergence =
+                            Some(stop("the state left the bound or became non-finite"));
+                        return run;
+                    }
+                }
+            }
+            if k == periods {
+                break;
+            }
+            let hold = HeldSystem {
+                closed: &mut self,
+                u: applied,
+            };
+            // [q; q'; ∫λ dt over the period].
+            let start = State::from_iterator(
+                2 * N + M,
+                y.iter()
+                    .take(2 * N)
+                    .copied()
+                    .chain(std::iter::repeat_n(0.0, M)),
+            );
+            let (outcome, states) = integrate(options, hold, (t, t + period, None), start);
+            match (outcome, states.last(), self.stopped.take()) {
+                (Ok(()), Some(end), None) => {
+                    mean_force = Some(SVector::from_fn(|i, _| end[2 * N + i] / period));
+                    y = end.clone();
+                }
                 (outcome, _, stopped) => {
                     run.divergence = Some(stopped.unwrap_or_else(|| Divergence {
                         t,
                         reason: outcome.err().unwrap_or_else(|| "no output".into()),
                     }));
                     return run;
-                }
-            };
-            y = next;
-            for (i, rate) in rates.iter().enumerate() {
-                y[2 * N + i] += rate * period;
-            }
-            let (q, qd, _) = split::<N>(&y);
-            let Some(held) = self.held(t_next, &q, &qd, &u) else {
-                run.divergence = Some(Divergence {
-                    t: t_next,
-                    reason: "the KKT system is singular".into(),
-                });
-                return run;
-            };
-            reading = held.lambda;
-            if (k + 1) % per_output == 0 {
-                match self.sample(t_next, q, qd, held.lambda, u) {
-                    Some(sample) => run.samples.push(sample),
-                    None => {
-                        run.divergence = Some(Divergence {
-                            t: t_next,
-                            reason: "the state left the bound or became non-finite".into(),
-                        });
-                        return run;
-                    }
                 }
             }
         }
@@ -467,10 +732,19 @@ where
     }
 }
 
+/// The signals recorded beside the state.
+struct Signals<const N: usize, const M: usize> {
+    lambda: SVector<f64, M>,
+    lambda_measured: SVector<f64, M>,
+    u: SVector<f64, N>,
+    u_commanded: SVector<f64, N>,
+}
+
 /// The continuous closed loop as an ODE.
-struct ContinuousSystem<'s, 'a, P, L, const N: usize, const M: usize>(
-    &'s mut Closed<'a, P, L, N, M>,
-);
+struct ContinuousSystem<'s, 'a, P, L, const N: usize, const M: usize> {
+    closed: &'s mut Closed<'a, P, N, M>,
+    law: &'s L,
+}
 
 impl<P, L, const N: usize, const M: usize> System<f64, State>
     for ContinuousSystem<'_, '_, P, L, N, M>
@@ -480,7 +754,8 @@ where
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
         let (q, qd, internal) = split::<N>(y);
-        let Some((acceleration, _)) = self.0.closed_loop(t, &q, &qd, internal) else {
+        let Some((acceleration, _)) = self.closed.closed_loop(self.law, t, &q, &qd, internal)
+        else {
             dy.fill(f64::NAN);
             return;
         };
@@ -488,26 +763,24 @@ where
             dy[i] = qd[i];
             dy[N + i] = acceleration.qdd[i];
         }
-        self.0
-            .law
+        self.law
             .internal_rates(t, &q, &qd, &mut dy.as_mut_slice()[2 * N..]);
     }
 
     fn solout(&mut self, t: f64, y: &State, _dy: &State) -> bool {
-        self.0.check(t, y)
+        self.closed.check(t, y)
     }
 }
 
-/// The plant under a held input for one control period; internal states are frozen.
-struct HeldSystem<'s, 'a, P, L, const N: usize, const M: usize> {
-    closed: &'s mut Closed<'a, P, L, N, M>,
+/// The plant under a held input for one control period; its state is `[q; q'; ∫λ dt]`.
+struct HeldSystem<'s, 'a, P, const N: usize, const M: usize> {
+    closed: &'s mut Closed<'a, P, N, M>,
     u: SVector<f64, N>,
 }
 
-impl<P, L, const N: usize, const M: usize> System<f64, State> for HeldSystem<'_, '_, P, L, N, M>
+impl<P, const N: usize, const M: usize> System<f64, State> for HeldSystem<'_, '_, P, N, M>
 where
     P: Plant<f64, N, M>,
-    L: Law<N, M>,
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
         let (q, qd, _) = split::<N>(y);
@@ -515,10 +788,12 @@ where
             dy.fill(f64::NAN);
             return;
         };
-        dy.fill(0.0);
         for i in 0..N {
             dy[i] = qd[i];
             dy[N + i] = acceleration.qdd[i];
+        }
+        for i in 0..M {
+            dy[2 * N + i] = acceleration.lambda[i];
         }
     }
 
