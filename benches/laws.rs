@@ -14,8 +14,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vsc::RawTangent;
 use vsc::reference::Reference;
+use vsc::{Ctc, CtcController, RawTangent, TVsc, TVscController};
 
 #[allow(dead_code, reason = "the plants are shared with the tests")]
 #[path = "../tests/common/plants.rs"]
@@ -71,8 +71,54 @@ fn plant<P, Q, const N: usize, const M: usize, const K: usize>(
     }
 }
 
-/// The three plants at their nominal parameters, in `f64` and `f32`; and the cost of
-/// the libm call the arms' code spends most of its time in.
+/// One sampling period of the controller types beside the bare laws they call: what
+/// the digital force loop's filter, the sampled boundary layer and the integral update
+/// add to `t_vsc` and `ctc` (f64, 1 kHz).
+fn steps<P, const N: usize, const M: usize, const K: usize>(
+    c: &mut Criterion,
+    name: &str,
+    (plant, case): (P, cases::Case<f64, N, M, K>),
+) where
+    P: TVsc<f64, N, M, K> + Ctc<f64, N, M, K> + Copy,
+{
+    let mut t_vsc = TVscController::new(plant, case.t_vsc, 1e-3).expect("the gains are valid");
+    let mut ctc = CtcController::new(plant, case.ctc, 1e-3).expect("the gains are valid");
+    let mut group = c.benchmark_group(format!("{name}/step"));
+    group.bench_function("t_vsc", |b| {
+        b.iter(|| {
+            black_box(&plant).t_vsc(
+                black_box(&case.q),
+                &case.qd,
+                &case.lambda,
+                &case.free,
+                &case.integral,
+                &case.t_vsc,
+            )
+        })
+    });
+    group.bench_function("TVscController::step", |b| {
+        b.iter(|| t_vsc.step(black_box(&case.q), &case.qd, &case.lambda, &case.free))
+    });
+    group.bench_function("ctc", |b| {
+        b.iter(|| {
+            black_box(&plant).ctc(
+                black_box(&case.q),
+                &case.qd,
+                &case.lambda,
+                &case.free,
+                &case.ctc,
+            )
+        })
+    });
+    group.bench_function("CtcController::step", |b| {
+        b.iter(|| ctc.step(black_box(&case.q), &case.qd, &case.lambda, &case.free))
+    });
+    group.finish();
+}
+
+/// The three plants at their nominal parameters, in `f64` and `f32`; the controller
+/// types' `step`; and the cost of the libm call the arms' code spends most of its time
+/// in.
 fn laws(c: &mut Criterion) {
     let mut group = c.benchmark_group("libm");
     group.bench_function("sin_cos_f64", |b| b.iter(|| black_box(1.77_f64).sin_cos()));
@@ -92,6 +138,9 @@ fn laws(c: &mut Criterion) {
         cases::planar_arm3(),
         PlanarArm3::<f32>::default(),
     );
+    steps(c, "PaperPlant", cases::paper_plant());
+    steps(c, "WallArm", cases::wall_arm());
+    steps(c, "PlanarArm3", cases::planar_arm3());
 }
 
 /// Modest times: the machine has two cores and is often busy compiling.

@@ -37,7 +37,7 @@ use std::time::{Duration, Instant};
 use vsc::nalgebra::{SMatrix, Vector2};
 use vsc::reference::Reference;
 use vsc::sim::{Mode, Run};
-use vsc::{ForceFilter, Plant, TVscController, TVscGains, TransformedPlant};
+use vsc::{ForceFilter, ModelErrorBounds, Plant, TVscController, TVscGains, TransformedPlant};
 
 use paper_example::{Controller, Metrics, reference};
 use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
@@ -157,7 +157,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         );
     }
     println!(
-        "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 every 1 ms) and Figs. 1-5 in {}",
+        "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 every 1 ms; every 4 ms at 250 Hz) and Figs. 1-5 \
+         in {}",
         dir.display()
     );
     Ok(())
@@ -168,7 +169,7 @@ fn run_both(case: Case, mode: Mode) -> Result<Vec<Outcome>, Box<dyn Error>> {
     let mut outcomes = Vec::new();
     for controller in Controller::BOTH {
         let start = Instant::now();
-        let run = paper_example::run(&case.truth(), controller, mode, 1.0)?;
+        let run = paper_example::run(&case.truth(), controller, mode, ModelErrorBounds::default())?;
         outcomes.push(Outcome {
             case,
             controller,

@@ -8,7 +8,7 @@
 //!
 //! With `--rate`, both controllers run as digital controllers at that rate (input held
 //! for one period, the force reading through the deadbeat filter of docs/MATH.md, "The
-//! digital force loop", VSC's boundary layer sized for the box's mass ratio 10, "The
+//! digital force loop", VSC's boundary layer sized for the box's model error, "The
 //! sampled boundary layer"); otherwise in continuous time. Prints, per controller, the fraction of runs that keep max |q2 − q2d| < 0.01 (a run
 //! that diverges fails), and the runs per second; writes heat maps of the largest
 //! tracking and force errors over (α, γ) at the β nearest the nominal and at β = 2 to
@@ -27,6 +27,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
+use vsc::ModelErrorBounds;
 use vsc::sim::Mode;
 
 use paper_example::{Controller, Metrics};
@@ -50,10 +51,15 @@ const TRACKING_TOLERANCE: f64 = 0.01;
 /// The paper's range of each parameter, Section IV.
 const RANGE: (f64, f64) = (0.1, 2.0);
 
-/// The largest ratio of nominal (α = β = 1) to true free-coordinate mass
-/// `4 α q2² + β` on the box: 1/0.1. Sampled, VSC's boundary layer is sized for it
-/// (docs/MATH.md, "The sampled boundary layer").
-const MASS_RATIO: f64 = 1.0 / RANGE.0;
+/// The model's error on the box (docs/MATH.md, "The sampled boundary layer"): the
+/// true free-coordinate mass `4 α q2² + β` is at least 1/10 of the nominal
+/// `4 q2² + 1`, and the nominal bias feeds back the velocity with a gain of at most
+/// `|8 q2 q2' − 80 q2²| / (4 q2² + 1) ≤ 88/5` for |q2|, |q2'| ≤ 1. Sampled, VSC's
+/// boundary layer is sized for them.
+const MODEL_ERROR: ModelErrorBounds<f64> = ModelErrorBounds {
+    mass_ratio: 1.0 / RANGE.0,
+    bias_velocity_gain: 88.0 / 5.0,
+};
 
 /// Grid points per parameter unless the command line gives another number.
 const DEFAULT_POINTS: usize = 10;
@@ -167,7 +173,7 @@ fn run_sweep(values: Vec<f64>, mode: Mode) -> Result<Sweep, Box<dyn Error>> {
                 beta: values[j],
                 gamma: values[k],
             };
-            let run = paper_example::run(&truth, Controller::BOTH[c], mode, MASS_RATIO);
+            let run = paper_example::run(&truth, Controller::BOTH[c], mode, MODEL_ERROR);
             bar.inc(1);
             run.map(|run| Metrics::of(&run))
         })

@@ -26,7 +26,8 @@ use std::path::Path;
 use vsc::nalgebra::{Matrix1, Vector1, Vector2};
 use vsc::sim::{CtcLaw, InvalidRun, Options, Run, Sample, TVscLaw, friction, simulate};
 use vsc::{
-    CtcGains, ForceFilter, ReferenceSample, Surface, TVscGains, Trajectory, TransformedPlant,
+    CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
+    TransformedPlant,
 };
 
 use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
@@ -260,7 +261,7 @@ fn run(truth: WallArm, controller: Controller) -> Result<Run<2, 1>, InvalidRun> 
                 },
                 trajectory: Slide,
                 force_filter: ForceFilter::Deadbeat,
-                mass_ratio: 1.0,
+                model_error: ModelErrorBounds::default(),
             };
             simulate(&truth, &law, &q0, &qd0, &options)
         }

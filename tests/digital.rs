@@ -14,8 +14,8 @@ use vsc::sim::{
     TVscLaw, simulate,
 };
 use vsc::{
-    CtcGains, ForceFilter, PaperTrajectory, SamplingError, TVsc, TVscController, TVscGains,
-    Trajectory,
+    CtcGains, ForceFilter, ModelErrorBounds, PaperTrajectory, SamplingError, TVsc, TVscController,
+    TVscGains, Trajectory,
 };
 
 fn paper_start() -> (Vector2<f64>, Vector2<f64>) {
@@ -34,18 +34,23 @@ fn vsc(force_filter: ForceFilter<f64>) -> TVscLaw<PaperPlant, PaperTrajectory, 1
         gains: TVscGains::paper_example(),
         trajectory: PaperTrajectory,
         force_filter,
-        mass_ratio: 1.0,
+        model_error: ModelErrorBounds::default(),
     }
 }
 
-/// The largest ratio of nominal to true free-coordinate mass `4 α q2² + β` over the
-/// paper's box α, β ∈ [0.1, 2].
-const BOX_MASS_RATIO: f64 = 10.0;
+/// The model's error over the paper's box α, β ∈ [0.1, 2], |q2|, |q2'| ≤ 1: the true
+/// free-coordinate mass `4 α q2² + β` is at least 1/10 of the nominal, and the nominal
+/// bias feeds the velocity back with a gain of at most 88/5 (docs/MATH.md, "The
+/// sampled boundary layer").
+const BOX_MODEL_ERROR: ModelErrorBounds<f64> = ModelErrorBounds {
+    mass_ratio: 10.0,
+    bias_velocity_gain: 88.0 / 5.0,
+};
 
 /// [`vsc`] with the boundary layer sized for the whole box.
 fn vsc_for_the_box() -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
     TVscLaw {
-        mass_ratio: BOX_MASS_RATIO,
+        model_error: BOX_MODEL_ERROR,
         ..vsc(ForceFilter::Deadbeat)
     }
 }
@@ -98,8 +103,7 @@ fn the_papers_gains_are_stable_sampled_over_the_parameter_box() {
     // A 3³ grid of [0.1, 2]³ at 250 Hz and 1 kHz, the whole Example (t ∈ [0, 4]).
     let values = [0.1, 1.05, 2.0];
     for rate in [250.0, 1000.0] {
-        let (mut vsc_worst, mut vsc_away, mut vsc_late, mut ctc_worst) =
-            ((0.0f64, 0.0f64), (0.0f64, 0.0f64), 0.0f64, 0.0f64);
+        let (mut vsc_worst, mut vsc_late, mut ctc_worst) = ((0.0f64, 0.0f64), 0.0f64, 0.0f64);
         for alpha in values {
             for beta in values {
                 for gamma in values {
@@ -110,59 +114,46 @@ fn the_papers_gains_are_stable_sampled_over_the_parameter_box() {
                     let (e2, ef) = errors(&vsc, 0.0);
                     vsc_worst = (vsc_worst.0.max(e2), vsc_worst.1.max(ef));
                     vsc_late = vsc_late.max(errors(&vsc, 0.1).1);
-                    if alpha > 0.1 || beta > 0.1 {
-                        // After the first periods' transient.
-                        let (e2, ef) = errors(&vsc, 0.1);
-                        vsc_away = (vsc_away.0.max(e2), vsc_away.1.max(ef));
-                    }
                     // CTC's position loop diverges on part of the box in continuous
                     // time too (the paper's point); where it does not, sampling must
                     // not make it.
                     let ctc = ctc(ForceFilter::Deadbeat);
-                    let continuous = run(&plant, &ctc, None, 4.0, |_| {});
-                    if continuous.divergence.is_none() {
+                    if run(&plant, &ctc, None, 4.0, |_| {}).divergence.is_none() {
                         let sampled = run(&plant, &ctc, Some(rate), 4.0, |_| {});
                         assert!(
                             sampled.divergence.is_none(),
                             "CTC, {at}: {:?}",
                             sampled.divergence
                         );
-                        let (e_sampled, e_continuous) =
-                            (errors(&sampled, 0.0), errors(&continuous, 0.0));
-                        println!(
-                            "CTC, {at}: (q2, λ) errors {e_sampled:?}, continuous {e_continuous:?}"
-                        );
-                        ctc_worst = ctc_worst.max(e_sampled.1);
+                        ctc_worst = ctc_worst.max(errors(&sampled, 0.0).1);
                     }
                 }
             }
         }
         println!(
-            "{rate} Hz: VSC worst (q2, λ) errors {vsc_worst:?}, away from the light corner {vsc_away:?}; CTC worst λ error {ctc_worst}"
+            "{rate} Hz: VSC worst (q2, λ) errors {vsc_worst:?}, λ after 0.1 s {vsc_late}; CTC \
+             worst λ error {ctc_worst}"
         );
-        if rate == 1000.0 {
-            assert!(
-                vsc_worst.0 < 0.01,
-                "1 kHz: VSC's max |q2 − q2d| = {}",
-                vsc_worst.0
-            );
-            assert!(
-                vsc_late < 0.5,
-                "1 kHz: VSC's max |λ − λd| (t ≥ 0.1) = {vsc_late}"
-            );
-        }
-        // At 250 Hz the corner α = β = 0.1 is a bounded limit cycle (docs/MATH.md, "What
-        // sampling does not fix"); elsewhere the force stays as close as at 1 kHz.
+        // The force loop holds λ near λd everywhere once the first periods are over
+        // (they carry the start's large S into the force through the bias error) ...
         assert!(
-            vsc_away.1 < 0.5,
-            "{rate} Hz: VSC's max |λ − λd| (t ≥ 0.1) = {}",
-            vsc_away.1
+            vsc_late < 0.5,
+            "{rate} Hz: VSC's max |λ − λd| (t ≥ 0.1) = {vsc_late}"
         );
         assert!(
-            vsc_worst.1 < 50.0,
+            vsc_worst.1 < 10.0,
             "{rate} Hz: VSC's max |λ − λd| = {}",
             vsc_worst.1
         );
+        // ... and at 1 kHz VSC tracks the whole box (at 250 Hz the layer it needs is
+        // 0.7 wide, so it tracks to about 0.085).
+        let tracking = if rate == 1000.0 { 0.01 } else { 0.1 };
+        assert!(
+            vsc_worst.0 < tracking,
+            "{rate} Hz: VSC's max |q2 − q2d| = {}",
+            vsc_worst.0
+        );
+        // CTC's force error follows its tracking error, as in the continuous loop.
         assert!(
             ctc_worst < 200.0,
             "{rate} Hz: CTC's max |λ − λd| = {ctc_worst}"
@@ -598,4 +589,48 @@ fn a_stiffening_compliant_contact_approaches_the_rigid_one() {
     }
     // ... and once the contact's transient is over the force is the rigid one.
     assert!(distances.iter().all(|d| d.0 < 1e-4), "{distances:?}");
+}
+
+#[test]
+fn the_sampled_boundary_layer_follows_the_rule_and_refuses_what_no_layer_can_meet() {
+    let gains = TVscGains::paper_example();
+    let controller = |period| TVscController::new(PaperPlant::<f64>::default(), gains, period);
+    // The exact model at 1 kHz: κ h Ŵ / (1.8 − κ h C) = 0.0089 is thinner than the
+    // paper's ε1 = 0.01, which stands; at 250 Hz the floor 0.0356 replaces it.
+    assert_eq!(controller(1e-3).unwrap().boundary_layer(), 0.01);
+    let at_250: f64 = controller(4e-3).unwrap().boundary_layer();
+    assert!(
+        (at_250 - 4e-3 * 16.0 / (1.8 - 4e-3 * 5.0)).abs() < 1e-15,
+        "{at_250}"
+    );
+    // The paper's box at 1 kHz: 10 · 1e-3 · 16 / (1.8 − 10 · 1e-3 · (5 + 17.6)).
+    let boxed = controller(1e-3)
+        .unwrap()
+        .with_model_error(BOX_MODEL_ERROR)
+        .unwrap();
+    let expected = 10.0 * 1e-3 * 16.0 / (1.8 - 10.0 * 1e-3 * (5.0 + 88.0 / 5.0));
+    assert!((boxed.boundary_layer() - expected).abs() < 1e-15);
+    // A model ten times worse at 250 Hz: κ h (C + b) = 9 ≥ 1.8, no layer helps.
+    let hopeless = ModelErrorBounds {
+        mass_ratio: 100.0,
+        bias_velocity_gain: 17.6,
+    };
+    let error = controller(4e-3)
+        .unwrap()
+        .with_model_error(hopeless)
+        .unwrap_err();
+    assert_eq!(
+        error,
+        SamplingError::ModelError {
+            mass_ratio: 100.0,
+            bias_velocity_gain: 17.6
+        }
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("stable iff h κ (Ŵ/ε + k C + b) < 2"),
+        "{message}"
+    );
+    assert!(message.contains("raise the rate or lower C"), "{message}");
+    assert!(controller(f64::NAN).is_err());
 }

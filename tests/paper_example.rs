@@ -9,7 +9,7 @@ mod common;
 use common::plants::PaperPlant;
 use vsc::nalgebra::Vector2;
 use vsc::sim::{CtcLaw, Law, Options, Run, TVscLaw, simulate};
-use vsc::{CtcGains, ForceFilter, PaperTrajectory, TVscGains, Trajectory};
+use vsc::{CtcGains, ForceFilter, ModelErrorBounds, PaperTrajectory, TVscGains, Trajectory};
 
 /// q2(0) = −1, q2'(0) = 0.5, q1(0) on the constraint (q1 = q2², q1' = 2 q2 q2').
 fn initial_state() -> (Vector2<f64>, Vector2<f64>) {
@@ -50,7 +50,7 @@ fn vsc() -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
         gains: TVscGains::paper_example(),
         trajectory: PaperTrajectory,
         force_filter: ForceFilter::Deadbeat,
-        mass_ratio: 1.0,
+        model_error: ModelErrorBounds::default(),
     }
 }
 

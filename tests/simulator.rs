@@ -8,7 +8,7 @@ mod common;
 use common::plants::{PaperPlant, WallArm};
 use vsc::nalgebra::Vector2;
 use vsc::sim::{CtcLaw, OpenLoop, Options, Run, TVscLaw, simulate};
-use vsc::{CtcGains, ForceFilter, PaperTrajectory, Plant, TVscGains};
+use vsc::{CtcGains, ForceFilter, ModelErrorBounds, PaperTrajectory, Plant, TVscGains};
 
 fn paper_start() -> (Vector2<f64>, Vector2<f64>) {
     (Vector2::new(1.0, -1.0), Vector2::new(-1.0, 0.5))
@@ -20,7 +20,7 @@ fn vsc_law() -> TVscLaw<PaperPlant, PaperTrajectory, 1, 1> {
         gains: TVscGains::paper_example(),
         trajectory: PaperTrajectory,
         force_filter: ForceFilter::Deadbeat,
-        mass_ratio: 1.0,
+        model_error: ModelErrorBounds::default(),
     }
 }
 

@@ -4,7 +4,8 @@
 use vsc::nalgebra::Vector2;
 use vsc::sim::{CtcLaw, Divergence, InvalidRun, Mode, Options, Run, TVscLaw, simulate};
 use vsc::{
-    Ctc, CtcGains, ForceFilter, PaperTrajectory, ReferenceSample, TVsc, TVscGains, Trajectory,
+    Ctc, CtcGains, ForceFilter, ModelErrorBounds, PaperTrajectory, ReferenceSample, TVsc,
+    TVscGains, Trajectory,
 };
 
 /// The two controllers the Example compares.
@@ -48,15 +49,15 @@ pub fn output_step(mode: Mode) -> f64 {
 /// Runs `controller` with the paper's gains on the true `plant` over t ∈ [0, 4],
 /// samples every [`output_step`], in `mode`; sampled, the force reading passes through the
 /// deadbeat filter `λf ← λf + (λm − λf) / (1 + G_f)` (docs/MATH.md, "The digital force
-/// loop"), and VSC's boundary layer is sized for true plants up to `mass_ratio` times
-/// lighter than the model (1: the model's own, "The sampled boundary layer"). The
+/// loop"), and VSC's boundary layer is sized for the model errors `model_error`
+/// ("The sampled boundary layer"; the default is the exact model). The
 /// controller's model is `P::default()`, the nominal α = β = γ = 1; it tracks
 /// [`PaperTrajectory`] (q2d = t/2 − 1, λ_d = 3).
 pub fn run<P>(
     plant: &P,
     controller: Controller,
     mode: Mode,
-    mass_ratio: f64,
+    model_error: ModelErrorBounds<f64>,
 ) -> Result<Run<2, 1>, InvalidRun>
 where
     P: Ctc<f64, 2, 1, 1> + TVsc<f64, 2, 1, 1> + Default + Clone,
@@ -83,7 +84,7 @@ where
                 gains: TVscGains::paper_example(),
                 trajectory: PaperTrajectory,
                 force_filter: ForceFilter::Deadbeat,
-                mass_ratio,
+                model_error,
             };
             simulate(plant, &law, &q0, &qd0, &options)
         }

@@ -23,9 +23,9 @@ pub mod reference;
 pub mod sim;
 
 pub use control::{
-    Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, NsVsc, NsVscController, NsVscGains,
-    PaperTrajectory, ReferenceSample, SamplingError, Surface, TVsc, TVscController, TVscGains,
-    Trajectory,
+    Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, ModelErrorBounds, NsVsc, NsVscController,
+    NsVscGains, PaperTrajectory, ReferenceSample, SamplingError, Surface, TVsc, TVscController,
+    TVscGains, Trajectory,
 };
 pub use nalgebra;
 pub use parameters::Parameters;

@@ -71,10 +71,15 @@ pub enum SamplingError {
     },
     /// The bandwidth of [`ForceFilter::Bandwidth`] is not a positive finite number.
     Bandwidth(f64),
-    /// The mass ratio bound κ of a sampled boundary layer is not a positive finite
-    /// number, or so large that `κ k h C ≥ 1.8` and no layer keeps the sampled surface
-    /// stable.
-    MassRatio(f64),
+    /// The model error bounds of a sampled boundary layer are not finite and
+    /// non-negative (κ positive), or so large that `κ h (k C + b) ≥ 1.8` and no layer
+    /// keeps the sampled surface stable.
+    ModelError {
+        /// κ.
+        mass_ratio: f64,
+        /// b.
+        bias_velocity_gain: f64,
+    },
 }
 
 impl fmt::Display for SamplingError {
@@ -111,13 +116,15 @@ impl fmt::Display for SamplingError {
                 f,
                 "the force bandwidth must be a positive, finite number of rad/s, not {omega}"
             ),
-            Self::MassRatio(kappa) => write!(
+            Self::ModelError {
+                mass_ratio,
+                bias_velocity_gain,
+            } => write!(
                 f,
-                "the mass ratio bound κ (nominal over true free-coordinate mass) must be a \
-                 positive, finite number with κ k h C < 1.8 (k = 1 for the \
-                 proportional surface, 2 for the integral one), so that a boundary layer \
-                 can keep the sampled surface stable; κ = {kappa} breaks it: raise the rate \
-                 or lower C"
+                "a sampled boundary layer is stable iff h κ (Ŵ/ε + k C + b) < 2 (k = 1 for \
+                 the proportional surface, 2 for the integral one), so it needs κ > 0, \
+                 b ≥ 0, both finite, and κ h (k C + b) < 1.8; κ = {mass_ratio}, \
+                 b = {bias_velocity_gain} break it: raise the rate or lower C"
             ),
         }
     }

@@ -12,7 +12,7 @@ mod trajectory;
 pub use ctc::{Ctc, CtcController, CtcGains};
 pub use force_loop::{ForceFilter, ForceLoop, SamplingError};
 pub use ns_vsc::{NsVsc, NsVscController, NsVscGains};
-pub use t_vsc::{Surface, TVsc, TVscController, TVscGains};
+pub use t_vsc::{ModelErrorBounds, Surface, TVsc, TVscController, TVscGains};
 pub use trajectory::{PaperTrajectory, ReferenceSample, Trajectory};
 
 /// The floor of the boundary layer width: the laws use

@@ -35,7 +35,7 @@ pub struct TVscGains<R: Real, const M: usize, const P: usize> {
     pub c: SVector<R, P>,
     /// The boundary layer floor ε1 > 0 of eq. (29) (or 0, with ε2 = 0, for `sgn`).
     /// Sampled, [`TVscController`] raises it to the floor that keeps the discrete layer
-    /// stable, about `κ h Ŵ / 1.8` ([`TVscController::with_mass_ratio`]).
+    /// stable, about `κ h Ŵ / 1.8` ([`TVscController::with_model_error`]).
     pub epsilon1: R,
     /// The boundary layer growth ε2 ≥ 0: ε_i = max(ε1, ε2 |x2_i − x2d_i|).
     /// `epsilon1 = epsilon2 = 0` gives the pure `sgn` law of eq. (45) (see
@@ -66,6 +66,30 @@ impl<R: Real> TVscGains<R, 1, 1> {
             w_hat: SVector::from([R::from_f64(16.0)]),
             g_f: SMatrix::from([[R::from_f64(100.0)]]),
             surface: Surface::Proportional,
+        }
+    }
+}
+
+/// Bounds on the nominal model's error over the operating box, which size the
+/// boundary layer of a sampled [`TVscController`] (`docs/MATH.md`, "The sampled
+/// boundary layer"). The default, `(1, 0)`, is the exact model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelErrorBounds<R> {
+    /// κ ≥ the largest eigenvalue of `(E2 M̄ E2ᵀ)⁻¹ (E2 M̄⁰ E2ᵀ)`: how many times
+    /// lighter than the model the true free coordinates may be. 10 for the paper's box
+    /// α, β ∈ [0.1, 2] (`(4 q2² + 1) / (4 α q2² + β)`).
+    pub mass_ratio: R,
+    /// b ≥ `|(E2 M̄⁰ E2ᵀ)⁻¹ ∂(E2 F̄⁰)/∂x2'|` in 1/s: the velocity feedback the held
+    /// input carries through the model's bias. For the paper's plant
+    /// `(8 q2 q2' − 80 q2²) / (4 q2² + 1)`, at most 88/5 = 17.6 for |q2|, |q2'| ≤ 1.
+    pub bias_velocity_gain: R,
+}
+
+impl<R: Real> Default for ModelErrorBounds<R> {
+    fn default() -> Self {
+        Self {
+            mass_ratio: R::from_f64(1.0),
+            bias_velocity_gain: R::from_f64(0.0),
         }
     }
 }
@@ -148,8 +172,12 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     ) -> Result<Self, SamplingError> {
         Ok(Self {
             force: ForceLoop::new(filter, &gains.g_f, period)?,
-            layer_floor: sampled_layer_floor(&gains, period, 1.0)
-                .ok_or(SamplingError::MassRatio(1.0))?,
+            layer_floor: sampled_layer_floor(&gains, period, 1.0, 0.0).ok_or(
+                SamplingError::ModelError {
+                    mass_ratio: 1.0,
+                    bias_velocity_gain: 0.0,
+                },
+            )?,
             plant,
             gains,
             integral: SVector::from([R::from_f64(0.0); P]),
@@ -157,33 +185,39 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
         })
     }
 
-    /// The controller for true plants whose free-coordinate mass may be as small as
-    /// `1/mass_ratio` of the nominal model's: the largest eigenvalue κ of
-    /// `(E2 M̄ E2ᵀ)⁻¹ (E2 M̄⁰ E2ᵀ)` over the operating box (1, the default, for an exact
-    /// model; 10 for the paper's box α, β ∈ [0.1, 2]). Inside the boundary layer the
-    /// held input feeds back the velocity error with the gain `κ (Ŵ/ε + k C)` (k = 1
-    /// for the proportional surface, 2 for the integral one), and the sampled loop is
-    /// stable iff `h κ (Ŵ/ε + k C) < 2`; the controller keeps it at most 1.8 by raising
-    /// ε1 to `κ h Ŵ / (1.8 − κ k h C)` (the largest over the coordinates) where the
-    /// gains' ε1 is thinner (`docs/MATH.md`, "The sampled boundary layer").
+    /// The controller with its boundary layer sized for the nominal model's error
+    /// `bounds` (`docs/MATH.md`, "The sampled boundary layer"). Inside the layer the
+    /// held input feeds the velocity error back with the gain
+    /// `κ (Ŵ/ε + k C + b)` (k = 1 for the proportional surface, 2 for the integral
+    /// one; κ and b of [`ModelErrorBounds`]), and the sampled loop is stable iff h
+    /// times that gain is below 2; the controller keeps it at most 1.8 by raising ε1 to
+    /// `κ h Ŵ / (1.8 − κ h (k C + b))` (the largest over the coordinates) where the
+    /// gains' ε1 is thinner.
     ///
     /// # Errors
     ///
-    /// [`SamplingError::MassRatio`] if `mass_ratio` is not positive and finite, or so
-    /// large that `κ k h C ≥ 1.8`: then no boundary layer keeps the sampled surface
-    /// stable, and the rate must rise or C fall.
-    pub fn with_mass_ratio(mut self, mass_ratio: R) -> Result<Self, SamplingError> {
-        let kappa = mass_ratio.to_f64();
-        if !(kappa > 0.0 && kappa.is_finite()) {
-            return Err(SamplingError::MassRatio(kappa));
+    /// [`SamplingError::ModelError`] if a bound is negative or not finite, κ is not
+    /// positive, or `κ h (k C + b) ≥ 1.8`: then no boundary layer keeps the sampled
+    /// surface stable, and the rate must rise or C fall.
+    pub fn with_model_error(mut self, bounds: ModelErrorBounds<R>) -> Result<Self, SamplingError> {
+        let (kappa, b) = (
+            bounds.mass_ratio.to_f64(),
+            bounds.bias_velocity_gain.to_f64(),
+        );
+        let error = SamplingError::ModelError {
+            mass_ratio: kappa,
+            bias_velocity_gain: b,
+        };
+        if !(kappa > 0.0 && kappa.is_finite() && b >= 0.0 && b.is_finite()) {
+            return Err(error);
         }
-        self.layer_floor = sampled_layer_floor(&self.gains, self.period, kappa)
-            .ok_or(SamplingError::MassRatio(kappa))?;
+        self.layer_floor = sampled_layer_floor(&self.gains, self.period, kappa, b).ok_or(error)?;
         Ok(self)
     }
 
     /// The boundary layer floor ε1 the sampled law uses: the gains' ε1, or the floor of
-    /// [`TVscController::with_mass_ratio`] if that is wider.
+    /// [`TVscController::with_model_error`] (by default for the exact model) if that is
+    /// wider.
     pub fn boundary_layer(&self) -> R {
         self.gains.epsilon1.max(self.layer_floor)
     }
@@ -229,22 +263,23 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
 }
 
 /// The thinnest boundary layer whose sampled surface stays stable with a 10 % margin
-/// for true plants up to `mass_ratio` (κ) times lighter than the model: inside the
-/// layer the held input feeds back the velocity error with the gain `κ (Ŵ/ε + k C)`,
-/// `k = 1 + ι` (2 for the integral surface), and the sampled double integrator is
-/// stable iff `h κ (Ŵ/ε + k C) < 2`; so `ε ≥ κ h Ŵ / (1.8 − κ k h C)` for every
-/// coordinate.
-/// `None` if no layer can meet it: the rate is too slow for C at this κ.
+/// for a model with the errors κ = `mass_ratio` and b = `bias_velocity_gain` of
+/// [`ModelErrorBounds`]: inside the layer the held input feeds the velocity error back
+/// with the gain `κ (Ŵ/ε + k C + b)`, `k = 1 + ι` (2 for the integral surface), and
+/// the sampled double integrator is stable iff h times it is below 2; so
+/// `ε ≥ κ h Ŵ / (1.8 − κ h (k C + b))` for every coordinate. `None` if no layer can
+/// meet it: the rate is too slow for C and b at this κ.
 fn sampled_layer_floor<R: Real, const M: usize, const P: usize>(
     gains: &TVscGains<R, M, P>,
     period: R,
     mass_ratio: f64,
+    bias_velocity_gain: f64,
 ) -> Option<R> {
     let h = period.to_f64();
     let k = 1.0 + gains.surface.weight::<f64>();
     let mut floor = 0.0f64;
     for (w, c) in gains.w_hat.iter().zip(gains.c.iter()) {
-        let margin = 1.8 - mass_ratio * k * h * c.to_f64();
+        let margin = 1.8 - mass_ratio * h * (k * c.to_f64() + bias_velocity_gain);
         if margin.is_nan() || margin <= 0.0 {
             return None;
         }

@@ -6,8 +6,8 @@ use nalgebra::{SMatrix, SVector};
 
 use super::run::InvalidRun;
 use crate::{
-    Ctc, CtcController, CtcGains, ForceFilter, NsVsc, NsVscController, NsVscGains, TVsc,
-    TVscController, TVscGains, Trajectory,
+    Ctc, CtcController, CtcGains, ForceFilter, ModelErrorBounds, NsVsc, NsVscController,
+    NsVscGains, TVsc, TVscController, TVscGains, Trajectory,
 };
 
 /// What a digital controller reads at a control instant: the measured coordinates,
@@ -199,9 +199,9 @@ pub struct TVscLaw<Pl, T, const M: usize, const P: usize> {
     pub trajectory: T,
     /// The filter of the force reading when sampled (continuous time needs none).
     pub force_filter: ForceFilter<f64>,
-    /// When sampled, the bound κ of nominal over true free-coordinate mass that sizes
-    /// the boundary layer ([`TVscController::with_mass_ratio`]); 1 for an exact model.
-    pub mass_ratio: f64,
+    /// When sampled, the bounds on the model's error that size the boundary layer
+    /// ([`TVscController::with_model_error`]); the default is the exact model.
+    pub model_error: ModelErrorBounds<f64>,
 }
 
 impl<Pl, T, const N: usize, const M: usize, const P: usize> Law<N, M> for TVscLaw<Pl, T, M, P>
@@ -249,7 +249,7 @@ where
             period,
             self.force_filter,
         )
-        .and_then(|c| c.with_mass_ratio(self.mass_ratio))
+        .and_then(|c| c.with_model_error(self.model_error))
         .map_err(|e| InvalidRun(e.to_string()))?;
         Ok(Tracking {
             controller,
