@@ -3,12 +3,12 @@
 //!
 //! The plant is a generated plant instance with the "true" parameter values; the law
 //! ([`Law`]) holds its own nominal instance and never sees the true parameters. The
-//! constrained dynamics are solved in KKT form with Baumgarte drift control
-//! ([`kkt`]), and integrated with the Dormand-Prince 5(4) method of the
-//! [`ode_solvers`] crate (adaptive step, embedded error estimate, dense output on a
-//! fixed time grid): a well-kept, dependency-light implementation of the standard
-//! non-stiff integrator, which is what a boundary-layer controller with a smooth
-//! saturation needs.
+//! constrained dynamics are solved in KKT form with drift control ([`Baumgarte`]), or
+//! with a compliant contact ([`Compliance`]), and integrated with the Dormand-Prince
+//! 5(4) method of the [`ode_solvers`] crate (adaptive step, embedded error estimate,
+//! dense output on a fixed time grid): a well-kept, dependency-light implementation of
+//! the standard non-stiff integrator, which is what a boundary-layer controller with a
+//! smooth saturation needs.
 //!
 //! Two ways to close the loop ([`Mode`]):
 //!
