@@ -550,7 +550,9 @@ fn a_stiffening_compliant_contact_approaches_the_rigid_one() {
     let plant = truth(2.0, 2.0, 2.0);
     let t_end = 1.0;
     let rigid = run(&plant, &vsc(ForceFilter::Deadbeat), None, t_end, |_| {});
-    // Critically damped at the effective constraint mass 1/A, A = 1/α + 4 q2²/β ≤ 2.5.
+    // Damping ratio 1 for a held input at the effective constraint mass 0.4 = 1/A at
+    // q2 = ±1 (A = 1/α + 4 q2²/β ≤ 2.5; ζ ≈ 0.45 at q2 = 0); the continuous loop's force
+    // feedback scales it by √(1 + G_f).
     let distance = |stiffness: f64| {
         let contact = Contact::Compliant(Compliance::with_damping_ratio(stiffness, 1.0, 0.4));
         let r = run(&plant, &vsc(ForceFilter::Deadbeat), None, t_end, |o| {

@@ -336,7 +336,7 @@ mod tests {
         let g = SMatrix::<f64, 2, 2>::from([[5.0, 4.0], [4.0, 5.0]]);
         assert!(ForceLoop::new(ForceFilter::Coefficient(0.199), &g, 1e-3).is_ok());
         assert!(ForceLoop::new(ForceFilter::Coefficient(0.201), &g, 1e-3).is_err());
-        // Positive definite but with a Gershgorin disc reaching below −1: accepted.
+        // Positive definite but with a Gershgorin disc reaching −1: accepted.
         let g = SMatrix::<f64, 2, 2>::from([[1.0, 2.0], [2.0, 5.0]]);
         assert!(ForceLoop::new(ForceFilter::Deadbeat, &g, 1e-3).is_ok());
         let g = SMatrix::<f64, 2, 2>::from([[1.0, 2.0], [2.5, 5.0]]);

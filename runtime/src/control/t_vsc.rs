@@ -152,8 +152,10 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite or G_f breaks the rule
-    /// of the digital force loop (G_f symmetric with every eigenvalue above −1).
+    /// [`SamplingError`] if `period` is not positive and finite, G_f breaks the rule
+    /// of the digital force loop (G_f symmetric with every eigenvalue above −1), or the
+    /// rate is so slow that even the exact model's boundary layer cannot be stable
+    /// (`h k C ≥ 1.8`, [`SamplingError::ModelError`]).
     pub fn new(plant: Pl, gains: TVscGains<R, M, P>, period: R) -> Result<Self, SamplingError> {
         Self::with_force_filter(plant, gains, period, ForceFilter::Deadbeat)
     }
@@ -162,8 +164,9 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite, or `filter` and G_f
-    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f.
+    /// [`SamplingError`] if `period` is not positive and finite, `filter` and G_f
+    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f, or `h k C ≥ 1.8`
+    /// ([`SamplingError::ModelError`]).
     pub fn with_force_filter(
         plant: Pl,
         gains: TVscGains<R, M, P>,

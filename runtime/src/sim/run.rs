@@ -54,7 +54,9 @@ pub enum Contact {
     /// φ(q) = 0 exactly: λ from the KKT system with [`Options::drift`] control.
     #[default]
     Rigid,
-    /// A stiff spring-damper along the constraint normal (see [`Compliance`]).
+    /// A stiff spring-damper along the constraint normal (see [`Compliance`]). The
+    /// digital force loop's rule assumes a rigid contact: sampled, a compliant contact
+    /// can destabilise it (`docs/MATH.md`, "What sampling does not fix").
     Compliant(Compliance),
 }
 
