@@ -43,18 +43,13 @@ fn main() {
         println!("cargo::rerun-if-env-changed={variable}");
     }
 
-    // Share the vsc workspace's derivation cache and private CasADi environment (the
-    // default of `cargo build` in the repository) rather than provisioning CasADi
-    // again under this crate's own target directory; `vsc::plant!` in the bench gets
-    // the same directory through the compiler's environment.
+    // Share the vsc workspace's derivation cache (the default of `cargo build` in the
+    // repository) rather than deriving again under this crate's own target directory;
+    // CasADi's environment is the user's one either way.
     let mut settings = vsc_codegen::Settings::from_env();
     if env::var_os("VSC_CACHE_DIR").is_none_or(|v| v.is_empty()) {
         settings.cache_dir = manifest.join("../../target/vsc");
     }
-    println!(
-        "cargo::rustc-env=VSC_CACHE_DIR={}",
-        settings.cache_dir.display()
-    );
 
     let source = fs::read_to_string(&plants)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", plants.display()));

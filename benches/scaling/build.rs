@@ -3,8 +3,8 @@
 //! them, formatted, to `OUT_DIR/chain_<n>.rs`; `OUT_DIR/chains.rs` includes them all.
 //!
 //! The derivations go through vsc's cache (the workspace's `target/vsc` unless
-//! `VSC_CACHE_DIR` says otherwise, so the CasADi environment is shared); the bench
-//! times the cold codegen itself, on a quiet machine.
+//! `VSC_CACHE_DIR` says otherwise, so the derivations are shared; CasADi's environment
+//! is the user's one); the bench times the cold codegen itself, on a quiet machine.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -41,7 +41,7 @@ fn main() {
 }
 
 /// vsc's settings from the environment, with the cache in the workspace's target
-/// directory by default (this crate's own would provision CasADi a second time).
+/// directory by default (this crate's own would derive every chain a second time).
 fn vsc_bench_settings() -> vsc_codegen::Settings {
     let mut settings = vsc_codegen::Settings::from_env();
     if std::env::var_os("VSC_CACHE_DIR").is_none() {

@@ -27,9 +27,24 @@ use crate::tape::{Diagnostic, Response};
 
 /// Expands the tokens inside `plant! { ... }` with the settings of the environment.
 pub fn expand(input: TokenStream) -> TokenStream {
-    match syn::parse2::<PlantSpec>(input) {
+    let mut tokens = match syn::parse2::<PlantSpec>(input) {
         Ok(spec) => expand_spec(&spec, &Settings::from_env()),
         Err(error) => error.into_compile_error(),
+    };
+    tokens.extend(tracked_environment());
+    tokens
+}
+
+/// `const _: () = { let _ = option_env!("VSC_PYTHON"); ... };` for every variable
+/// vsc reads: rustc records the variables an `option_env!` reads in the crate's
+/// dep-info, so cargo recompiles the crate, and so re-runs the macro, when one of them
+/// changes (a proc-macro cannot declare that itself on stable Rust).
+fn tracked_environment() -> TokenStream {
+    let variables = bridge::VARIABLES;
+    quote::quote! {
+        const _: () = {
+            #(let _ = ::core::option_env!(#variables);)*
+        };
     }
 }
 
@@ -224,4 +239,18 @@ fn programs<'a>(
             Ok((*item, program))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_expansion_names_every_variable_for_cargo_to_track() {
+        // Even an expansion that is only an error: fixing a variable must re-expand it.
+        let tokens = super::expand(quote::quote!(not a plant)).to_string();
+        assert!(tokens.contains("compile_error"), "{tokens}");
+        for variable in super::bridge::VARIABLES {
+            let call = format!(":: core :: option_env ! (\"{variable}\")");
+            assert!(tokens.contains(&call), "no {call} in {tokens}");
+        }
+    }
 }

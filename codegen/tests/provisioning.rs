@@ -36,6 +36,7 @@ fn settings(python: Option<PathBuf>, cache_dir: PathBuf) -> Settings {
     Settings {
         python,
         offline: false,
+        venv_dir: cache_dir.join("venv"),
         cache_dir,
         timeout: Duration::from_secs(60),
         use_cache: true,

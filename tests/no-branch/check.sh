@@ -17,8 +17,8 @@ if ! command -v objdump >/dev/null 2>&1; then
     apt-get update -qq && apt-get install -y -qq binutils >/dev/null
 fi
 
-# Share the workspace's target directory, and so its CasADi environment and cache.
+# Share the workspace's target directory, and so its derivation cache (<target>/vsc);
+# CasADi's environment is the user's one.
 target="${CARGO_TARGET_DIR:-$root/target}"
-export VSC_CACHE_DIR="${VSC_CACHE_DIR:-$target/vsc}"
 cargo build --release --manifest-path "$here/Cargo.toml" --target-dir "$target"
 python3 "$here/check_branches.py" "$target/release/libvsc_no_branch.so"

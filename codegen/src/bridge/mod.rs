@@ -9,7 +9,7 @@ mod settings;
 use std::fmt;
 
 pub use request::request;
-pub use settings::{DEFAULT_MAX_OPERATIONS, Settings};
+pub use settings::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
 
 use crate::tape::Response;
 
@@ -102,7 +102,7 @@ impl fmt::Display for BridgeError {
                 stderr_tail,
             } => write!(
                 f,
-                "CasADi is installed for `{python}` but cannot be imported:\n{stderr_tail}\nreinstall it (`{python} -m pip install --force-reinstall casadi=={CASADI_VERSION}`), or delete vsc's private environment (the `venv` folder beside the cache) to have it recreated"
+                "CasADi is installed for `{python}` but cannot be imported:\n{stderr_tail}\nreinstall it (`{python} -m pip install --force-reinstall casadi=={CASADI_VERSION}`), or delete vsc's private environment (that interpreter's environment folder) to have it recreated"
             ),
             BridgeError::ScriptFailed {
                 python,

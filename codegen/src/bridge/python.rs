@@ -19,7 +19,7 @@ const TAIL_LINES: usize = 20;
 /// Runs the bridge script on `request` and returns its standard output.
 pub fn run_bridge(request: &str, settings: &Settings) -> Result<String, BridgeError> {
     let script = write_script(&settings.cache_dir)?;
-    let venv = Venv(settings.cache_dir.join("venv"));
+    let venv = Venv(settings.venv_dir.clone());
     let (base, chosen) = match &settings.python {
         Some(path) => (path.clone(), format!("`VSC_PYTHON={}`", path.display())),
         None => (PathBuf::from("python3"), "`python3`".to_string()),
@@ -134,7 +134,9 @@ impl Venv {
         };
         let parent = self.0.parent().unwrap_or(Path::new("."));
         fs::create_dir_all(parent).map_err(io(format!("create {}", parent.display())))?;
-        let lock_path = parent.join("venv.lock");
+        let mut lock_name = self.0.file_name().unwrap_or_default().to_os_string();
+        lock_name.push(".lock");
+        let lock_path = self.0.with_file_name(lock_name);
         let lock =
             fs::File::create(&lock_path).map_err(io(format!("create {}", lock_path.display())))?;
         lock.lock()

@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use super::CASADI_VERSION;
+
 /// How the bridge finds Python and where it keeps its files.
 #[derive(Clone, Debug)]
 pub struct Settings {
@@ -10,9 +12,12 @@ pub struct Settings {
     pub python: Option<PathBuf>,
     /// `VSC_OFFLINE=1`: never install CasADi.
     pub offline: bool,
-    /// `VSC_CACHE_DIR`: derivation cache and private Python environment; by default
-    /// `<cargo target dir>/vsc`.
+    /// `VSC_CACHE_DIR`: the derivation cache; by default `<cargo target dir>/vsc`.
     pub cache_dir: PathBuf,
+    /// Where vsc's private Python environment with CasADi lives: `<VSC_CACHE_DIR>/venv`
+    /// when that is set, otherwise one per machine user, `<user cache>/vsc/casadi-3.8.2`
+    /// (see [`Settings::from_lookup`]).
+    pub venv_dir: PathBuf,
     /// `VSC_TIMEOUT` (seconds): limit for one run of the bridge script; installing
     /// CasADi may take five times as long.
     pub timeout: Duration,
@@ -37,9 +42,16 @@ impl Settings {
         Settings::from_lookup(|name| std::env::var_os(name))
     }
 
-    /// Settings from `lookup`, which maps a variable name to its value.
+    /// Settings from `lookup`, which maps a variable name to its value. Only the
+    /// [`VARIABLES`] are vsc's own; the private environment's default place also
+    /// reads the platform's user cache directory: `XDG_CACHE_HOME` or `HOME/.cache`
+    /// (Linux and other Unix), `HOME/Library/Caches` (macOS), `LOCALAPPDATA`
+    /// (Windows), and falls back to the target directory without one.
     pub fn from_lookup(lookup: impl Fn(&str) -> Option<std::ffi::OsString>) -> Settings {
         let flag = |name: &str| lookup(name).is_some_and(|v| !v.is_empty() && v != "0");
+        let cache_dir = lookup("VSC_CACHE_DIR")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from);
         let timeout = lookup("VSC_TIMEOUT")
             .and_then(|v| v.to_str().and_then(|s| s.trim().parse::<u64>().ok()))
             .unwrap_or(300);
@@ -48,9 +60,14 @@ impl Settings {
                 .filter(|v| !v.is_empty())
                 .map(PathBuf::from),
             offline: flag("VSC_OFFLINE"),
-            cache_dir: lookup("VSC_CACHE_DIR")
-                .filter(|v| !v.is_empty())
-                .map_or_else(default_cache_dir, PathBuf::from),
+            cache_dir: cache_dir.clone().unwrap_or_else(default_cache_dir),
+            venv_dir: match cache_dir {
+                Some(dir) => dir.join("venv"),
+                None => user_cache_dir(&lookup).map_or_else(
+                    || default_cache_dir().join("venv"),
+                    |dir| dir.join("vsc").join(format!("casadi-{CASADI_VERSION}")),
+                ),
+            },
             timeout: Duration::from_secs(timeout),
             use_cache: !flag("VSC_NO_CACHE"),
             max_operations: lookup("VSC_MAX_OPERATIONS")
@@ -59,6 +76,29 @@ impl Settings {
         }
     }
 }
+
+/// The platform's per-user cache directory, from `lookup`.
+fn user_cache_dir(lookup: &impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf> {
+    let var = |name: &str| lookup(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if cfg!(windows) {
+        var("LOCALAPPDATA")
+    } else if cfg!(target_os = "macos") {
+        var("HOME").map(|home| home.join("Library").join("Caches"))
+    } else {
+        var("XDG_CACHE_HOME").or_else(|| var("HOME").map(|home| home.join(".cache")))
+    }
+}
+
+/// The environment variables vsc reads. The macro's expansion names each in an
+/// `option_env!`, so that cargo re-expands it when one changes.
+pub const VARIABLES: [&str; 6] = [
+    "VSC_PYTHON",
+    "VSC_OFFLINE",
+    "VSC_CACHE_DIR",
+    "VSC_TIMEOUT",
+    "VSC_NO_CACHE",
+    "VSC_MAX_OPERATIONS",
+];
 
 /// `<target dir>/vsc`, found from where cargo built this crate: its build script's
 /// `OUT_DIR` is `<target dir>/<profile>/build/vsc-codegen-<hash>/out`.
@@ -76,6 +116,68 @@ fn default_cache_dir() -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_private_environment_is_per_user_unless_vsc_cache_dir_says_otherwise() {
+        let on_linux = cfg!(all(unix, not(target_os = "macos")));
+        let settings = Settings::from_lookup(|name| match name {
+            "HOME" => Some("/home/ada".into()),
+            "LOCALAPPDATA" => Some("C:\\Users\\ada\\AppData\\Local".into()),
+            _ => None,
+        });
+        if on_linux {
+            assert_eq!(
+                settings.venv_dir,
+                PathBuf::from("/home/ada/.cache/vsc/casadi-3.8.2")
+            );
+            let xdg = Settings::from_lookup(|name| match name {
+                "HOME" => Some("/home/ada".into()),
+                "XDG_CACHE_HOME" => Some("/var/cache/ada".into()),
+                _ => None,
+            });
+            assert_eq!(
+                xdg.venv_dir,
+                PathBuf::from("/var/cache/ada/vsc/casadi-3.8.2")
+            );
+        }
+        // The derivation cache stays with the target directory.
+        assert!(settings.cache_dir.ends_with("vsc"));
+        assert!(!settings.cache_dir.starts_with("/home/ada"));
+        // VSC_CACHE_DIR moves both.
+        let moved = Settings::from_lookup(|name| match name {
+            "HOME" => Some("/home/ada".into()),
+            "VSC_CACHE_DIR" => Some("/srv/vsc".into()),
+            _ => None,
+        });
+        assert_eq!(moved.cache_dir, PathBuf::from("/srv/vsc"));
+        assert_eq!(moved.venv_dir, PathBuf::from("/srv/vsc/venv"));
+        // No user cache directory: beside the derivation cache.
+        let homeless = Settings::from_lookup(|_| None);
+        assert_eq!(homeless.venv_dir, homeless.cache_dir.join("venv"));
+    }
+
+    #[test]
+    fn every_variable_read_is_listed_for_re_expansion() {
+        let asked = std::cell::RefCell::new(Vec::new());
+        Settings::from_lookup(|name| {
+            asked.borrow_mut().push(name.to_owned());
+            None
+        });
+        let asked = asked.into_inner();
+        let own: Vec<&String> = asked.iter().filter(|n| n.starts_with("VSC_")).collect();
+        for name in &own {
+            assert!(
+                VARIABLES.contains(&name.as_str()),
+                "{name} is read but not tracked"
+            );
+        }
+        for name in VARIABLES {
+            assert!(
+                asked.iter().any(|n| n == name),
+                "{name} is tracked but never read"
+            );
+        }
+    }
 
     #[test]
     fn variables_are_read_and_defaults_apply() {
