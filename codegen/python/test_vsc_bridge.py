@@ -73,8 +73,13 @@ def v(name):
     return E({"var": name})
 
 
-def fn(name, x):
-    return E.lift(x).op(name)
+# The CasADi function of each name of the language, as codegen/src/functions.rs has it.
+CASADI = {"ln": "log", "abs": "fabs"}
+
+
+def fn(name, x, *others):
+    return E({"op": "call", "casadi": CASADI.get(name, name),
+              "args": [E.lift(x).json] + [E.lift(o).json for o in others]})
 
 
 def j(tree):
@@ -157,12 +162,14 @@ UNARY = {
     "OP_ASSIGN": lambda x: x, "OP_NEG": lambda x: -x, "OP_SQ": lambda x: x * x, "OP_TWICE": lambda x: 2 * x,
     "OP_INV": lambda x: 1 / x, "OP_SQRT": math.sqrt, "OP_SIN": math.sin, "OP_COS": math.cos,
     "OP_TAN": math.tan, "OP_EXP": math.exp, "OP_LOG": math.log, "OP_FABS": abs,
+    "OP_ASIN": math.asin, "OP_ACOS": math.acos, "OP_ATAN": math.atan, "OP_SINH": math.sinh,
+    "OP_COSH": math.cosh, "OP_TANH": math.tanh,
 }
 BINARY = {
     "OP_ADD": lambda x, y: x + y, "OP_SUB": lambda x, y: x - y, "OP_MUL": lambda x, y: x * y,
     "OP_DIV": lambda x, y: x / y, "OP_POW": lambda x, y: x ** y, "OP_CONSTPOW": lambda x, y: x ** y,
     "OP_COPYSIGN": math.copysign, "OP_FMIN": lambda x, y: float(np.fmin(x, y)),
-    "OP_FMAX": lambda x, y: float(np.fmax(x, y)),
+    "OP_FMAX": lambda x, y: float(np.fmax(x, y)), "OP_ATAN2": math.atan2,
 }
 
 
@@ -840,14 +847,17 @@ class Expressions(Checks):
         x, y = v("q1"), v("q2")
         exprs = [x + y, x - y, x * y, x / y, -x, (x * x + 1) ** 0.5, fn("sqrt", x * x + 2), fn("sin", x),
                  fn("cos", x), fn("tan", x), fn("exp", x), fn("ln", x * x + 1), fn("abs", x), x ** 3, x ** -2,
-                 x ** 0]
+                 x ** 0, fn("asin", x * 0.5), fn("acos", x * 0.5), fn("atan", x), fn("atan2", y, x),
+                 fn("sinh", x), fn("cosh", x), fn("tanh", x)]
         req = request(["q1", "q2"], {}, [[1.0, 0], [0, 1.0]], [0, 0], [x], [y], {})
         req["constraint"] = j(exprs)
         plant = vsc_bridge.Plant(req)
         f = vsc_bridge.ca.Function("f", [plant.q], [plant.phi])
         a, b = -0.7, 1.3
         want = [a + b, a - b, a * b, a / b, -a, (a * a + 1) ** 0.5, math.sqrt(a * a + 2), math.sin(a),
-                math.cos(a), math.tan(a), math.exp(a), math.log(a * a + 1), abs(a), a ** 3, a ** -2, 1.0]
+                math.cos(a), math.tan(a), math.exp(a), math.log(a * a + 1), abs(a), a ** 3, a ** -2, 1.0,
+                math.asin(a * 0.5), math.acos(a * 0.5), math.atan(a), math.atan2(b, a), math.sinh(a),
+                math.cosh(a), math.tanh(a)]
         self.close(np.array(f([a, b]).full())[:, 0], want, 1e-14)
 
     def test_symbol_names(self):
@@ -1019,6 +1029,15 @@ class Process(unittest.TestCase):
         err = res.stderr.decode().strip()
         self.assertEqual(len(err.splitlines()), 1, err)
         self.assertIn("unknown op `cosh`", err)
+        self.assertIn("bias[0]", err)
+
+    def test_unknown_casadi_function(self):
+        req = paper_request()
+        req["bias"][0] = {"op": "call", "casadi": "frobnicate", "args": [{"var": "q1"}]}
+        res = run_script(req)
+        self.assertEqual(res.returncode, 1)
+        err = res.stderr.decode().strip()
+        self.assertIn("unknown CasADi function `frobnicate`", err)
         self.assertIn("bias[0]", err)
 
     def test_missing_casadi_exit_3(self):

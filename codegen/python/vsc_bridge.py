@@ -62,14 +62,9 @@ RECURSION_LIMIT = 20000
 
 UNARY = {
     "neg": operator.neg,
-    "sqrt": ca.sqrt,
-    "sin": ca.sin,
-    "cos": ca.cos,
-    "tan": ca.tan,
-    "exp": ca.exp,
-    "ln": ca.log,
-    "abs": ca.fabs,
 }
+# The language's functions (sin, atan2, ...) arrive as {"op": "call", "casadi": name},
+# naming the CasADi function: the Rust side's table of functions is the only list.
 BINARY = {
     "add": operator.add,
     "sub": operator.sub,
@@ -152,6 +147,15 @@ def to_sx(expr, symbols, where):
     args = expr.get("args")
     if not isinstance(args, list):
         raise BridgeError(f"{where}: expression {expr!r} has no `lit`, `var` or `op` with `args`")
+    if op == "call":
+        name = expr.get("casadi")
+        fun = getattr(ca, name, None) if isinstance(name, str) and not name.startswith("_") else None
+        if not callable(fun):
+            raise BridgeError(f"{where}: unknown CasADi function `{name}`")
+        try:
+            return fun(*(to_sx(arg, symbols, where) for arg in args))
+        except (TypeError, NotImplementedError, RuntimeError) as error:
+            raise BridgeError(f"{where}: `casadi.{name}` on {len(args)} argument(s) failed: {error}") from None
     if op == "powi":
         n = expr.get("n")
         if len(args) != 1 or isinstance(n, bool) or not isinstance(n, int):

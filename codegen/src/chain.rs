@@ -53,7 +53,8 @@
 
 use proc_macro2::{Ident, Span};
 
-use crate::spec::{BinaryOp, Entry, Expr, Field, Function, Parameter, PlantSpec};
+use crate::functions::{self, Function};
+use crate::spec::{BinaryOp, Entry, Expr, Field, Parameter, PlantSpec};
 
 /// The planar `n`-link chain with point masses under gravity whose end-effector stays
 /// on the line y = h (one constraint), free coordinates q2 … qn: the struct
@@ -102,7 +103,7 @@ pub fn planar_chain(n: usize) -> PlantSpec {
         } else {
             mul(
                 mul(mul(mu[high].clone(), l(low)), l(high)),
-                call(Function::Cos, angle(high, low)),
+                call(&functions::COS, angle(high, low)),
             )
         }
     };
@@ -142,7 +143,7 @@ pub fn planar_chain(n: usize) -> PlantSpec {
     let f_theta = |a: usize| -> Expr {
         let mut sum = mul(
             mul(mul(Expr::name("g"), mu[a].clone()), l(a)),
-            call(Function::Cos, angle(a, 0)),
+            call(&functions::COS, angle(a, 0)),
         );
         for b in 1..=n {
             if b == a {
@@ -152,7 +153,7 @@ pub fn planar_chain(n: usize) -> PlantSpec {
             let term = mul(
                 mul(
                     mul(mul(mu[high].clone(), l(low)), l(high)),
-                    call(Function::Sin, angle(high, low)),
+                    call(&functions::SIN, angle(high, low)),
                 ),
                 Expr::Powi(Box::new(rate(b)), 2),
             );
@@ -171,8 +172,8 @@ pub fn planar_chain(n: usize) -> PlantSpec {
         bias[i] = add(f_theta(i), bias[i + 1].clone());
     }
 
-    let height = (2..=n).fold(mul(l(1), call(Function::Sin, angle(1, 0))), |sum, a| {
-        add(sum, mul(l(a), call(Function::Sin, angle(a, 0))))
+    let height = (2..=n).fold(mul(l(1), call(&functions::SIN, angle(1, 0))), |sum, a| {
+        add(sum, mul(l(a), call(&functions::SIN, angle(a, 0))))
     });
     let constraint = sub(height, Expr::name("h"));
 
@@ -227,6 +228,6 @@ fn mul(a: Expr, b: Expr) -> Expr {
     Expr::Binary(BinaryOp::Mul, Box::new(a), Box::new(b))
 }
 
-fn call(function: Function, a: Expr) -> Expr {
-    Expr::Call(function, Box::new(a))
+fn call(function: &'static Function, a: Expr) -> Expr {
+    Expr::Call(function, vec![a])
 }

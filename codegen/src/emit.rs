@@ -397,13 +397,11 @@ fn op(op: Op, args: &[TokenStream]) -> TokenStream {
             quote!(#a.powi(#n))
         }
         Op::Powf => quote!(#a.powf(#b)),
-        Op::Sqrt => quote!(#a.sqrt()),
-        Op::Sin => quote!(#a.sin()),
-        Op::Cos => quote!(#a.cos()),
-        Op::Tan => quote!(#a.tan()),
-        Op::Exp => quote!(#a.exp()),
-        Op::Ln => quote!(#a.ln()),
-        Op::Abs => quote!(#a.abs()),
+        Op::Call(function) => {
+            let method = format_ident!("{}", function.name);
+            let rest = &args[1..];
+            quote!(#a.#method(#(#rest),*))
+        }
         Op::Sign => quote!(#a.sign()),
         Op::Copysign => quote!(#a.copysign(#b)),
         Op::Min => quote!(#a.min(#b)),
@@ -480,6 +478,32 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     }
 }
 
+/// The constants of `core::f64::consts` that clippy's `approx_constant` knows.
+const NAMED_CONSTANTS: [(&str, f64); 19] = {
+    use std::f64::consts::*;
+    [
+        ("PI", PI),
+        ("TAU", TAU),
+        ("E", E),
+        ("FRAC_PI_2", FRAC_PI_2),
+        ("FRAC_PI_3", FRAC_PI_3),
+        ("FRAC_PI_4", FRAC_PI_4),
+        ("FRAC_PI_6", FRAC_PI_6),
+        ("FRAC_PI_8", FRAC_PI_8),
+        ("FRAC_1_PI", FRAC_1_PI),
+        ("FRAC_2_PI", FRAC_2_PI),
+        ("FRAC_2_SQRT_PI", FRAC_2_SQRT_PI),
+        ("FRAC_1_SQRT_2", FRAC_1_SQRT_2),
+        ("SQRT_2", SQRT_2),
+        ("LN_2", LN_2),
+        ("LN_10", LN_10),
+        ("LOG2_E", LOG2_E),
+        ("LOG2_10", LOG2_10),
+        ("LOG10_E", LOG10_E),
+        ("LOG10_2", LOG10_2),
+    ]
+};
+
 /// A float literal that reads back as exactly `value`.
 fn literal(value: f64) -> TokenStream {
     if value.is_nan() {
@@ -492,12 +516,25 @@ fn literal(value: f64) -> TokenStream {
             quote!(::core::f64::NEG_INFINITY)
         };
     }
+    // The constants of `core::f64::consts` by name (`PI`, and what CasADi folds `PI`
+    // into, such as `FRAC_PI_2`): clearer to read, and clippy's `approx_constant` would
+    // flag their digits in the user's crate.
+    let named = NAMED_CONSTANTS
+        .iter()
+        .find(|(_, constant)| *constant == value.abs())
+        .map(|(name, _)| {
+            let name = format_ident!("{name}");
+            quote!(::core::f64::consts::#name)
+        });
     // `{:?}` prints the shortest decimal that reads back as the same f64, always with a
     // `.` or an exponent, so it is a float literal.
-    let text = format!("{:?}", value.abs());
-    let literal = text
-        .parse::<Literal>()
-        .unwrap_or_else(|_| Literal::f64_unsuffixed(value.abs()));
+    let literal = named.unwrap_or_else(|| {
+        let text = format!("{:?}", value.abs());
+        let literal = text
+            .parse::<Literal>()
+            .unwrap_or_else(|_| Literal::f64_unsuffixed(value.abs()));
+        quote!(#literal)
+    });
     if value.is_sign_negative() {
         quote!(-#literal)
     } else {
@@ -663,10 +700,11 @@ fn raw_expr(e: &Expr) -> (TokenStream, u8) {
             let b = raw_expr(b).0;
             (quote!(#a.powf(#b)), POSTFIX)
         }
-        Expr::Call(function, a) => {
-            let a = at_least(a, POSTFIX);
-            let method = format_ident!("{}", function.name());
-            (quote!(#a.#method()), POSTFIX)
+        Expr::Call(function, args) => {
+            let receiver = at_least(&args[0], POSTFIX);
+            let rest = args[1..].iter().map(|a| raw_expr(a).0);
+            let method = format_ident!("{}", function.name);
+            (quote!(#receiver.#method(#(#rest),*)), POSTFIX)
         }
     }
 }

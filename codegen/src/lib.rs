@@ -10,6 +10,7 @@ pub mod bridge;
 pub mod chain;
 pub mod check;
 pub mod emit;
+pub mod functions;
 pub mod items;
 mod parse;
 pub mod spec;

@@ -9,11 +9,9 @@ use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{Error, Token, braced, bracketed};
 
-use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Function, Parameter, PlantSpec};
+use crate::functions;
+use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
 
-/// The functions a declaration may call, for error messages.
-const SUPPORTED: &str =
-    "+ - * /, unary -, .powi(n), .powf(e), .sqrt(), .sin(), .cos(), .tan(), .exp(), .ln(), .abs()";
 
 impl Parse for PlantSpec {
     fn parse(input: ParseStream) -> syn::Result<Self> {
@@ -152,7 +150,7 @@ impl RawFields {
         ) else {
             return Err(missing("coordinates"));
         };
-        Ok(PlantSpec {
+        let mut spec = PlantSpec {
             docs,
             vis,
             name,
@@ -165,7 +163,53 @@ impl RawFields {
             bias,
             constraint,
             tangent: self.tangent,
-        })
+        };
+        resolve_constants(&mut spec);
+        Ok(spec)
+    }
+}
+
+/// Replaces the names of [`functions::CONSTANTS`] (`PI`, `E`) by their values wherever
+/// no coordinate, velocity or parameter of the declaration has the name: a declared
+/// name wins, so a parameter called `E` (a Young's modulus, say) keeps working.
+fn resolve_constants(spec: &mut PlantSpec) {
+    let declared: std::collections::BTreeSet<String> = spec
+        .coordinates
+        .value
+        .iter()
+        .chain(&spec.velocities.value)
+        .chain(spec.parameters.value.iter().map(|p| &p.name))
+        .map(ToString::to_string)
+        .collect();
+    fn resolve(expr: &mut Expr, declared: &std::collections::BTreeSet<String>) {
+        match expr {
+            Expr::Literal(_) => {}
+            Expr::Name(name) => {
+                let text = name.to_string();
+                if let Some(value) =
+                    functions::constant(&text).filter(|_| !declared.contains(&text))
+                {
+                    *expr = Expr::Literal(value);
+                }
+            }
+            Expr::Neg(a) | Expr::Powi(a, _) => resolve(a, declared),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                resolve(a, declared);
+                resolve(b, declared);
+            }
+            Expr::Call(_, args) => args.iter_mut().for_each(|a| resolve(a, declared)),
+        }
+    }
+    let entries = spec
+        .inertia
+        .value
+        .iter_mut()
+        .flatten()
+        .chain(spec.bias.value.iter_mut())
+        .chain(spec.constraint.value.iter_mut())
+        .chain(spec.tangent.iter_mut().flat_map(|t| t.value.iter_mut()));
+    for entry in entries {
+        resolve(&mut entry.expr, &declared);
     }
 }
 
@@ -385,7 +429,10 @@ fn lower(expr: &syn::Expr, field: FieldName) -> syn::Result<Expr> {
                 _ => {
                     return Err(Error::new_spanned(
                         binary.op,
-                        format!("unsupported operator in `{label}`; allowed: {SUPPORTED}"),
+                        format!(
+                            "unsupported operator in `{label}`; allowed: {}",
+                            functions::supported()
+                        ),
                     ));
                 }
             };
@@ -434,7 +481,8 @@ fn unsupported(expr: &syn::Expr, field: &str, what: &str) -> Error {
     Error::new_spanned(
         expr,
         format!(
-            "unsupported syntax in `{field}`: {what} cannot be used (the model must be one smooth expression, emitted as branch-free code); allowed: {SUPPORTED}"
+            "unsupported syntax in `{field}`: {what} cannot be used (the model must be one smooth expression, emitted as branch-free code); allowed: {}",
+            functions::supported()
         ),
     )
 }
@@ -443,8 +491,9 @@ fn unknown_function(name: &impl ToTokens, field: &str) -> Error {
     Error::new_spanned(
         name,
         format!(
-            "unknown method `{}` in `{field}`; supported: powi, powf, sqrt, sin, cos, tan, exp, ln, abs",
-            name.to_token_stream()
+            "unknown method `{}` in `{field}`; supported: {}",
+            name.to_token_stream(),
+            functions::methods()
         ),
     )
 }
@@ -459,19 +508,28 @@ fn apply(
 ) -> syn::Result<Expr> {
     let label = field.as_str();
     let name = method.to_string();
+    // `expected` arguments besides the receiver; a free call `f(a, b)` counts its
+    // first argument too, and the message counts as the user wrote it.
+    let free = matches!(whole, syn::Expr::Call(_));
     let arity = |expected: usize| {
         if args.len() == expected {
-            Ok(())
-        } else {
-            Err(Error::new_spanned(
-                whole,
-                format!(
-                    "`{name}` takes {expected} argument{} besides its receiver in `{label}`, found {}",
-                    if expected == 1 { "" } else { "s" },
-                    args.len()
-                ),
-            ))
+            return Ok(());
         }
+        let plural = |n: usize| if n == 1 { "" } else { "s" };
+        let message = if free {
+            let (expected, found) = (expected + 1, args.len() + 1);
+            format!(
+                "`{name}` takes {expected} argument{} in `{label}`, found {found}",
+                plural(expected)
+            )
+        } else {
+            format!(
+                "`{name}` takes {expected} argument{} besides its receiver in `{label}`, found {}",
+                plural(expected),
+                args.len()
+            )
+        };
+        Err(Error::new_spanned(whole, message))
     };
     match name.as_str() {
         "powi" => {
@@ -491,10 +549,14 @@ fn apply(
             let exponent = lower(args[0], field)?;
             Ok(Expr::Powf(Box::new(receiver), Box::new(exponent)))
         }
-        _ => match Function::from_name(&name) {
+        _ => match functions::by_name(&name) {
             Some(function) => {
-                arity(0)?;
-                Ok(Expr::Call(function, Box::new(receiver)))
+                arity(function.arity - 1)?;
+                let mut arguments = vec![receiver];
+                for arg in args {
+                    arguments.push(lower(arg, field)?);
+                }
+                Ok(Expr::Call(function, arguments))
             }
             None => Err(unknown_function(method, label)),
         },

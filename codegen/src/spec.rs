@@ -6,6 +6,8 @@
 
 use proc_macro2::{Ident, Span, TokenStream};
 
+pub use crate::functions::Function;
+
 /// A plant `M(q) q'' + F(q, q') = u + Jᵀ λ`, `φ(q) = 0` (eq. 1-2), optionally with free
 /// coordinates `x2 = X2(q)` for the transformed model (eq. 8-12).
 #[derive(Clone, Debug)]
@@ -94,8 +96,9 @@ pub enum Expr {
     Powi(Box<Expr>, i32),
     /// `a.powf(b)`.
     Powf(Box<Expr>, Box<Expr>),
-    /// `a.sqrt()`, `a.sin()`, ...
-    Call(Function, Box<Expr>),
+    /// `a.sqrt()`, `y.atan2(x)`, ... (or `sqrt(a)`, `atan2(y, x)`): a function of
+    /// [`functions`](crate::functions) on its arguments, the receiver first.
+    Call(&'static Function, Vec<Expr>),
 }
 
 /// A binary arithmetic operator.
@@ -111,56 +114,6 @@ pub enum BinaryOp {
     Div,
 }
 
-/// A function of one argument a declaration may call.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Function {
-    /// Square root.
-    Sqrt,
-    /// Sine.
-    Sin,
-    /// Cosine.
-    Cos,
-    /// Tangent.
-    Tan,
-    /// Exponential.
-    Exp,
-    /// Natural logarithm.
-    Ln,
-    /// Absolute value.
-    Abs,
-}
-
-impl Function {
-    /// Every function, in the order error messages list them.
-    pub const ALL: [Function; 7] = [
-        Function::Sqrt,
-        Function::Sin,
-        Function::Cos,
-        Function::Tan,
-        Function::Exp,
-        Function::Ln,
-        Function::Abs,
-    ];
-
-    /// The method name, as written in a declaration.
-    pub fn name(self) -> &'static str {
-        match self {
-            Function::Sqrt => "sqrt",
-            Function::Sin => "sin",
-            Function::Cos => "cos",
-            Function::Tan => "tan",
-            Function::Exp => "exp",
-            Function::Ln => "ln",
-            Function::Abs => "abs",
-        }
-    }
-
-    /// The function called `name`, if any.
-    pub fn from_name(name: &str) -> Option<Function> {
-        Function::ALL.into_iter().find(|f| f.name() == name)
-    }
-}
-
 impl Expr {
     /// A name made by a program rather than parsed.
     pub fn name(name: &str) -> Expr {
@@ -172,7 +125,8 @@ impl Expr {
         match self {
             Expr::Literal(_) => {}
             Expr::Name(name) => visit(name),
-            Expr::Neg(a) | Expr::Powi(a, _) | Expr::Call(_, a) => a.for_each_name(visit),
+            Expr::Neg(a) | Expr::Powi(a, _) => a.for_each_name(visit),
+            Expr::Call(_, args) => args.iter().for_each(|a| a.for_each_name(visit)),
             Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
                 a.for_each_name(visit);
                 b.for_each_name(visit);

@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use crate::functions::{self, Function};
+
 /// The bridge script's response (docs/BRIDGE.md).
 #[derive(Clone, Debug, Deserialize)]
 pub struct Response {
@@ -103,20 +105,9 @@ pub enum Op {
     Powi(i32),
     /// a^b
     Powf,
-    /// √a
-    Sqrt,
-    /// sin a
-    Sin,
-    /// cos a
-    Cos,
-    /// tan a
-    Tan,
-    /// exp a
-    Exp,
-    /// ln a
-    Ln,
-    /// |a|
-    Abs,
+    /// A function of the declaration language ([`functions`](crate::functions)):
+    /// `sin a`, `atan2(a, b)`, ...
+    Call(&'static Function),
     /// sign a (0 at 0)
     Sign,
     /// |a| with the sign of b
@@ -290,19 +281,15 @@ fn statement(name: &str, args: Vec<Operand>) -> Option<Statement> {
         "OP_SQ" => (Op::Square, 1),
         "OP_TWICE" => (Op::Twice, 1),
         "OP_INV" => (Op::Reciprocal, 1),
-        "OP_SQRT" => (Op::Sqrt, 1),
-        "OP_SIN" => (Op::Sin, 1),
-        "OP_COS" => (Op::Cos, 1),
-        "OP_TAN" => (Op::Tan, 1),
-        "OP_EXP" => (Op::Exp, 1),
-        "OP_LOG" => (Op::Ln, 1),
-        "OP_FABS" => (Op::Abs, 1),
         "OP_SIGN" => (Op::Sign, 1),
         "OP_COPYSIGN" => (Op::Copysign, 2),
         "OP_FMIN" => (Op::Min, 2),
         "OP_FMAX" => (Op::Max, 2),
         "OP_POW" | "OP_CONSTPOW" => (Op::Powf, 2),
-        _ => return None,
+        _ => {
+            let function = functions::by_op(name)?;
+            (Op::Call(function), function.arity)
+        }
     };
     if args.len() != arity {
         return None;

@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use vsc_codegen::chain::planar_chain;
-use vsc_codegen::spec::{BinaryOp, Expr, Function, PlantSpec};
+use vsc_codegen::spec::{BinaryOp, Expr, PlantSpec};
 
 /// The value of `e` with the names bound by `env`.
 fn eval(e: &Expr, env: &BTreeMap<String, f64>) -> f64 {
@@ -26,16 +26,12 @@ fn eval(e: &Expr, env: &BTreeMap<String, f64>) -> f64 {
         }
         Expr::Powi(a, n) => eval(a, env).powi(*n),
         Expr::Powf(a, b) => eval(a, env).powf(eval(b, env)),
-        Expr::Call(function, a) => {
-            let a = eval(a, env);
-            match function {
-                Function::Sqrt => a.sqrt(),
-                Function::Sin => a.sin(),
-                Function::Cos => a.cos(),
-                Function::Tan => a.tan(),
-                Function::Exp => a.exp(),
-                Function::Ln => a.ln(),
-                Function::Abs => a.abs(),
+        Expr::Call(function, args) => {
+            let a = eval(&args[0], env);
+            match function.name {
+                "sin" => a.sin(),
+                "cos" => a.cos(),
+                other => unreachable!("the chain builder only calls sin and cos, not {other}"),
             }
         }
     }

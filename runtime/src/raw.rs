@@ -39,6 +39,20 @@ pub trait ModelScalar:
     fn ln(self) -> Self;
     /// `x.abs()`.
     fn abs(self) -> Self;
+    /// `x.asin()`.
+    fn asin(self) -> Self;
+    /// `x.acos()`.
+    fn acos(self) -> Self;
+    /// `x.atan()`.
+    fn atan(self) -> Self;
+    /// `y.atan2(x)`, the angle of (x, y).
+    fn atan2(self, x: Self) -> Self;
+    /// `x.sinh()`.
+    fn sinh(self) -> Self;
+    /// `x.cosh()`.
+    fn cosh(self) -> Self;
+    /// `x.tanh()`.
+    fn tanh(self) -> Self;
 }
 
 macro_rules! impl_model_scalar_for_real {
@@ -64,6 +78,20 @@ macro_rules! impl_model_scalar_for_real {
             fn ln(self) -> Self { Real::ln(self) }
             #[inline(always)]
             fn abs(self) -> Self { Real::abs(self) }
+            #[inline(always)]
+            fn asin(self) -> Self { Real::asin(self) }
+            #[inline(always)]
+            fn acos(self) -> Self { Real::acos(self) }
+            #[inline(always)]
+            fn atan(self) -> Self { Real::atan(self) }
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self { Real::atan2(self, x) }
+            #[inline(always)]
+            fn sinh(self) -> Self { Real::sinh(self) }
+            #[inline(always)]
+            fn cosh(self) -> Self { Real::cosh(self) }
+            #[inline(always)]
+            fn tanh(self) -> Self { Real::tanh(self) }
         }
     )*};
 }

@@ -37,6 +37,20 @@ pub trait Real:
     fn exp(self) -> Self;
     /// Natural logarithm.
     fn ln(self) -> Self;
+    /// Arcsine, in [−π/2, π/2].
+    fn asin(self) -> Self;
+    /// Arccosine, in [0, π].
+    fn acos(self) -> Self;
+    /// Arctangent, in (−π/2, π/2).
+    fn atan(self) -> Self;
+    /// The angle of the point (`x`, `self`), in (−π, π]: `y.atan2(x)`.
+    fn atan2(self, x: Self) -> Self;
+    /// Hyperbolic sine.
+    fn sinh(self) -> Self;
+    /// Hyperbolic cosine.
+    fn cosh(self) -> Self;
+    /// Hyperbolic tangent.
+    fn tanh(self) -> Self;
     /// Integer power.
     fn powi(self, n: i32) -> Self;
     /// Real power.
@@ -54,9 +68,42 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
 }
 
+/// One function of `std` (feature `std`) or of `libm` (otherwise), unary or binary.
+macro_rules! std_or_libm {
+    ($t:ident, $method:ident, $libm:ident) => {
+        #[inline(always)]
+        fn $method(self) -> Self {
+            #[cfg(feature = "std")]
+            return $t::$method(self);
+            #[cfg(not(feature = "std"))]
+            return libm::$libm(self);
+        }
+    };
+    ($t:ident, $method:ident, $libm:ident, $other:ident) => {
+        #[inline(always)]
+        fn $method(self, $other: Self) -> Self {
+            #[cfg(feature = "std")]
+            return $t::$method(self, $other);
+            #[cfg(not(feature = "std"))]
+            return libm::$libm(self, $other);
+        }
+    };
+}
+
 macro_rules! impl_real {
-    ($t:ident, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $exp:ident, $ln:ident, $pow:ident) => {
+    (
+        $t:ident, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $exp:ident, $ln:ident,
+        $pow:ident, $asin:ident, $acos:ident, $atan:ident, $atan2:ident, $sinh:ident,
+        $cosh:ident, $tanh:ident
+    ) => {
         impl Real for $t {
+            std_or_libm!($t, asin, $asin);
+            std_or_libm!($t, acos, $acos);
+            std_or_libm!($t, atan, $atan);
+            std_or_libm!($t, atan2, $atan2, x);
+            std_or_libm!($t, sinh, $sinh);
+            std_or_libm!($t, cosh, $cosh);
+            std_or_libm!($t, tanh, $tanh);
             #[inline(always)]
             fn from_f64(x: f64) -> Self {
                 x as $t
@@ -145,8 +192,13 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f64, sqrt, sin, cos, tan, exp, log, pow);
-impl_real!(f32, sqrtf, sinf, cosf, tanf, expf, logf, powf);
+impl_real!(
+    f64, sqrt, sin, cos, tan, exp, log, pow, asin, acos, atan, atan2, sinh, cosh, tanh
+);
+impl_real!(
+    f32, sqrtf, sinf, cosf, tanf, expf, logf, powf, asinf, acosf, atanf, atan2f, sinhf, coshf,
+    tanhf
+);
 
 /// `x^n` by repeated squaring; with a constant `n` (as in generated code) the loop
 /// unrolls to multiplications.

@@ -51,6 +51,10 @@ fn expr(e: &Expr) -> Value {
         }
         Expr::Powi(a, n) => json!({"op": "powi", "args": [expr(a)], "n": n}),
         Expr::Powf(a, b) => op("powf", &[a, b]),
-        Expr::Call(function, a) => op(function.name(), &[a]),
+        Expr::Call(function, args) => json!({
+            "op": "call",
+            "casadi": function.casadi,
+            "args": args.iter().map(expr).collect::<Vec<_>>(),
+        }),
     }
 }

@@ -132,6 +132,41 @@ macro_rules! model_scalar_via_dual_num {
         fn ln(self) -> Self {
             DualNum::ln(&self)
         }
+        #[inline]
+        fn asin(self) -> Self {
+            DualNum::asin(&self)
+        }
+        #[inline]
+        fn acos(self) -> Self {
+            DualNum::acos(&self)
+        }
+        #[inline]
+        fn atan(self) -> Self {
+            DualNum::atan(&self)
+        }
+        /// `atan(self / x)` plus the multiple of π that puts the real part where
+        /// `f64::atan2` does: the same derivatives (those of the angle of (x, y)), and the
+        /// value of `atan2`. Undefined on the axis x = 0, where `atan2` itself is smooth
+        /// but this form divides by zero; the reference is never evaluated there in
+        /// vsc's tests.
+        #[inline]
+        fn atan2(self, x: Self) -> Self {
+            let (y_re, x_re) = (DualStruct::re(&self), DualStruct::re(&x));
+            let branch = y_re.atan2(x_re) - (y_re / x_re).atan();
+            DualNum::atan(&(self / x)) + <Self as From<f64>>::from(branch)
+        }
+        #[inline]
+        fn sinh(self) -> Self {
+            DualNum::sinh(&self)
+        }
+        #[inline]
+        fn cosh(self) -> Self {
+            DualNum::cosh(&self)
+        }
+        #[inline]
+        fn tanh(self) -> Self {
+            DualNum::tanh(&self)
+        }
         /// `|self|`: `-self` when the real part is negative, `self` otherwise (so the
         /// derivative at 0 is taken as +1, one of the subgradients).
         #[inline]
