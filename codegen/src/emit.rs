@@ -8,7 +8,7 @@
 //! [`Plant`]: https://docs.rs/vsc/latest/vsc/trait.Plant.html
 //! [`TransformedPlant`]: https://docs.rs/vsc/latest/vsc/trait.TransformedPlant.html
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -214,6 +214,10 @@ fn size(spec: &PlantSpec, size: Size) -> usize {
 fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let name = format_ident!("{}", item.name);
     let doc = format!(" {}", item.doc);
+    let operations = format!(
+        " Straight-line code derived by CasADi: {} operations.",
+        program.statements.len()
+    );
     let arguments = arguments(spec, item);
     let returns = item.outputs.iter().map(|output| {
         let rows = count(size(spec, output.rows));
@@ -227,21 +231,23 @@ fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     });
     let returns = tuple(returns.collect());
     let bindings = bindings(spec, item, program);
+    let constants = Constants::of(spec, program);
+    let constant_bindings = constants.bindings();
     let statements = program.statements.iter().enumerate().map(|(k, statement)| {
         let temp = temp(k);
         let args: Vec<TokenStream> = statement
             .args
             .iter()
-            .map(|a| operand(spec, item, a))
+            .map(|a| operand(spec, item, &constants, a))
             .collect();
-        let value = op(statement.op, &args);
+        let value = op(statement.op, &args, &constants);
         quote!(let #temp = #value;)
     });
     let results = program.outputs.iter().map(|(rows, cols, entries)| {
         let columns = (0..*cols).map(|c| {
             let column = (0..*rows).map(|r| match entries.get(c * rows + r).copied().flatten() {
-                Some(a) => operand(spec, item, &a),
-                None => quote!(R::from_f64(0.0)),
+                Some(a) => operand(spec, item, &constants, &a),
+                None => constants.value(0.0),
             });
             quote!([#(#column),*])
         });
@@ -250,9 +256,12 @@ fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let result = tuple(results.collect());
     quote! {
         #[doc = #doc]
+        #[doc = ""]
+        #[doc = #operations]
         #[inline]
         fn #name(&self, #(#arguments),*) -> #returns {
             #bindings
+            #constant_bindings
             #(#statements)*
             #result
         }
@@ -363,16 +372,13 @@ fn access(group: Input) -> TokenStream {
     }
 }
 
-fn operand(spec: &PlantSpec, item: &Item, operand: &Operand) -> TokenStream {
+fn operand(spec: &PlantSpec, item: &Item, constants: &Constants, operand: &Operand) -> TokenStream {
     match *operand {
         Operand::Input { input, index } => {
             let name = input_name(spec, item, input, index);
             quote!(#name)
         }
-        Operand::Constant(value) => {
-            let value = literal(value);
-            quote!(R::from_f64(#value))
-        }
+        Operand::Constant(value) => constants.value(value),
         Operand::Temp(k) => {
             let temp = temp(k);
             quote!(#temp)
@@ -380,7 +386,7 @@ fn operand(spec: &PlantSpec, item: &Item, operand: &Operand) -> TokenStream {
     }
 }
 
-fn op(op: Op, args: &[TokenStream]) -> TokenStream {
+fn op(op: Op, args: &[TokenStream], constants: &Constants) -> TokenStream {
     let a = &args[0];
     let b = args.get(1);
     match op {
@@ -391,7 +397,10 @@ fn op(op: Op, args: &[TokenStream]) -> TokenStream {
         Op::Neg => quote!(-#a),
         Op::Square => quote!(#a * #a),
         Op::Twice => quote!(#a + #a),
-        Op::Reciprocal => quote!(R::from_f64(1.0) / #a),
+        Op::Reciprocal => {
+            let one = constants.value(1.0);
+            quote!(#one / #a)
+        }
         Op::Powi(n) => {
             let n = Literal::i32_unsuffixed(n);
             quote!(#a.powi(#n))
@@ -406,6 +415,94 @@ fn op(op: Op, args: &[TokenStream]) -> TokenStream {
         Op::Copysign => quote!(#a.copysign(#b)),
         Op::Min => quote!(#a.min(#b)),
         Op::Max => quote!(#a.max(#b)),
+    }
+}
+
+/// The constants a method uses more than once, each bound once at its top
+/// (`let one = R::from_f64(1.0);`), under a name that says its value where one reads
+/// well (`zero`, `half`, `one`, `two`, ...) and `c<k>` in order of first use otherwise;
+/// a name the declaration already uses gets a trailing `_`.
+struct Constants {
+    bound: BTreeMap<u64, Ident>,
+    order: Vec<(Ident, f64)>,
+}
+
+impl Constants {
+    fn of(spec: &PlantSpec, program: &Program) -> Constants {
+        let mut uses: Vec<f64> = Vec::new();
+        for statement in &program.statements {
+            if statement.op == Op::Reciprocal {
+                uses.push(1.0);
+            }
+            for arg in &statement.args {
+                if let Operand::Constant(v) = arg {
+                    uses.push(*v);
+                }
+            }
+        }
+        for (rows, cols, entries) in &program.outputs {
+            for k in 0..rows * cols {
+                match entries.get(k).copied().flatten() {
+                    Some(Operand::Constant(v)) => uses.push(v),
+                    None => uses.push(0.0),
+                    Some(_) => {}
+                }
+            }
+        }
+        let mut count: BTreeMap<u64, usize> = BTreeMap::new();
+        for v in &uses {
+            *count.entry(v.to_bits()).or_default() += 1;
+        }
+        let declared: BTreeSet<String> = spec
+            .coordinates
+            .value
+            .iter()
+            .chain(&spec.velocities.value)
+            .chain(spec.parameters.value.iter().map(|p| &p.name))
+            .map(ToString::to_string)
+            .collect();
+        let (mut bound, mut order) = (BTreeMap::new(), Vec::new());
+        for v in uses {
+            if count[&v.to_bits()] < 2 || bound.contains_key(&v.to_bits()) {
+                continue;
+            }
+            let mut name = match v {
+                0.0 if v.is_sign_positive() => "zero".to_owned(),
+                0.5 => "half".to_owned(),
+                1.0 => "one".to_owned(),
+                2.0 => "two".to_owned(),
+                3.0 => "three".to_owned(),
+                4.0 => "four".to_owned(),
+                _ => format!("c{}", order.len()),
+            };
+            while declared.contains(&name) {
+                name.push('_');
+            }
+            let ident = format_ident!("{name}");
+            bound.insert(v.to_bits(), ident.clone());
+            order.push((ident, v));
+        }
+        Constants { bound, order }
+    }
+
+    /// `let one = R::from_f64(1.0);` for each bound constant.
+    fn bindings(&self) -> TokenStream {
+        let lets = self.order.iter().map(|(name, v)| {
+            let value = literal(*v);
+            quote!(let #name = R::from_f64(#value);)
+        });
+        quote!(#(#lets)*)
+    }
+
+    /// The constant `v`: its binding, or `R::from_f64(v)` if it is used once.
+    fn value(&self, v: f64) -> TokenStream {
+        match self.bound.get(&v.to_bits()) {
+            Some(name) => quote!(#name),
+            None => {
+                let value = literal(v);
+                quote!(R::from_f64(#value))
+            }
+        }
     }
 }
 

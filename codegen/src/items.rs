@@ -375,7 +375,7 @@ pub const ITEMS: &[Item] = &[
     },
     Item {
         name: "projector_pinv",
-        doc: "The pseudo-inverse K⁺ of eq. (32) in closed form, (I − Jᵀ(JJᵀ)⁻¹J)(I − WJᵀ(JW²Jᵀ)⁻¹JW) with W = M⁻¹.",
+        doc: "The pseudo-inverse K⁺ of eq. (32) in closed form, P_null(J) · P_null(J M⁻¹): both orthogonal projectors built as I − Q₁Q₁ᵀ from an unrolled Householder QR of Jᵀ and of M⁻¹Jᵀ (docs/MATH.md, \"The closed form of K⁺\").",
         inputs: &[Q, P],
         outputs: &[matrix("K_pinv", Size::N, Size::N)],
         belongs_to: Trait::Plant,

@@ -12,7 +12,6 @@ use syn::{Error, Token, braced, bracketed};
 use crate::functions;
 use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
 
-
 impl Parse for PlantSpec {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let attrs = input.call(syn::Attribute::parse_outer)?;

@@ -32,7 +32,11 @@ pub trait Plant<R: Real, const N: usize, const M: usize> {
     /// The oblique projector `K = I − Jᵀ (J M⁻¹ Jᵀ)⁻¹ J M⁻¹` of eq. (6).
     fn projector(&self, q: &SVector<R, N>) -> SMatrix<R, N, N>;
     /// The Moore-Penrose pseudo-inverse `K⁺` used by eq. (32), in closed form:
-    /// `K⁺ = (I − Jᵀ(JJᵀ)⁻¹J)(I − WJᵀ(JW²Jᵀ)⁻¹JW)` with `W = M⁻¹`.
+    /// `K⁺ = P_null(J) · P_null(J W)` with `W = M⁻¹`, the orthogonal projectors onto
+    /// `range(Kᵀ)` and `range(K)`. Mathematically that is
+    /// `(I − Jᵀ(JJᵀ)⁻¹J)(I − WJᵀ(JW²Jᵀ)⁻¹JW)`; the generated code builds both projectors
+    /// as `I − Q₁Q₁ᵀ` from a Householder QR instead, since `JW²Jᵀ` squares the
+    /// condition number of M (`docs/MATH.md`).
     fn projector_pinv(&self, q: &SVector<R, N>) -> SMatrix<R, N, N>;
     /// The reduced bias `H = K F + Jᵀ (J M⁻¹ Jᵀ)⁻¹ J'q'` of eq. (6), so that
     /// `M q'' + H = K u` (eq. 7).
