@@ -2,14 +2,15 @@
 //! variables each field may use. Every problem is reported at its span.
 //!
 //! The checks that need the model evaluated (symmetry, definiteness, rank) run in the
-//! CasADi bridge and come back as [`crate::tape::Diagnostic`]s.
+//! CasADi bridge and come back as [`crate::bridge::Diagnostic`]s.
 
 use std::collections::BTreeMap;
 
-use proc_macro2::{Ident, TokenStream};
+use proc_macro2::Ident;
 use syn::Error;
 
-use crate::emit;
+use crate::errors::Errors;
+use crate::items;
 use crate::spec::{Entry, FieldName, PlantSpec};
 
 /// What a declared name stands for.
@@ -51,26 +52,6 @@ pub fn check(spec: &PlantSpec) -> Result<(), Error> {
     errors.finish()
 }
 
-#[derive(Default)]
-struct Errors(Option<Error>);
-
-impl Errors {
-    fn push(&mut self, error: Error) {
-        match &mut self.0 {
-            Some(first) => first.combine(error),
-            None => self.0 = Some(error),
-        }
-    }
-
-    fn at(&mut self, origin: &TokenStream, message: String) {
-        self.push(Error::new_spanned(origin, message));
-    }
-
-    fn finish(self) -> Result<(), Error> {
-        self.0.map_or(Ok(()), Err)
-    }
-}
-
 fn declared_names(spec: &PlantSpec, errors: &mut Errors) -> BTreeMap<String, Kind> {
     let mut names = BTreeMap::new();
     let declared = spec
@@ -97,7 +78,7 @@ fn declared_names(spec: &PlantSpec, errors: &mut Errors) -> BTreeMap<String, Kin
             ));
             continue;
         }
-        if let Some(why) = emit::reserved(&text) {
+        if let Some(why) = items::reserved(&text) {
             errors.push(Error::new(
                 name.span(),
                 format!("the name `{text}` is reserved for generated code ({why}); rename it"),

@@ -17,33 +17,6 @@ use crate::items::{Argument, Gains, Input, Item, Shape, Size, Trait};
 use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
 use crate::tape::{Op, Operand, Program};
 
-/// Why a declared `name` would collide with a generated local name, if it would: the
-/// temporaries `w<k>` and the entries of the law inputs (`u_1`, `lambda_d_2`,
-/// `m_hat_1_2`, `epsilon1`, ...).
-pub fn reserved(name: &str) -> Option<String> {
-    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-    if name.strip_prefix('w').is_some_and(digits) {
-        return Some("temporaries are named w<k>".to_string());
-    }
-    Input::ALL.into_iter().find_map(|group| {
-        let prefix = group.local_prefix()?;
-        let matches = match group.shape() {
-            Shape::Scalar => name == prefix,
-            _ => name
-                .strip_prefix(prefix)
-                .and_then(|rest| rest.strip_prefix('_'))
-                .is_some_and(|rest| rest.split('_').all(digits) && rest.split('_').count() <= 2),
-        };
-        matches.then(|| match group.shape() {
-            Shape::Scalar => format!("`{prefix}` is an input of the control laws"),
-            _ => format!(
-                "the entries of the law input `{}` are named {prefix}_<k>",
-                group.group()
-            ),
-        })
-    })
-}
-
 /// The generated struct, `Default`, `Parameters`, every trait impl and the raw model.
 pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
     let definition = definition(spec);
@@ -243,9 +216,10 @@ fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
         let value = op(statement.op, &args, &constants);
         quote!(let #temp = #value;)
     });
-    let results = program.outputs.iter().map(|(rows, cols, entries)| {
-        let columns = (0..*cols).map(|c| {
-            let column = (0..*rows).map(|r| match entries.get(c * rows + r).copied().flatten() {
+    let results = program.outputs.iter().map(|output| {
+        let (rows, cols) = (output.rows, output.cols);
+        let columns = (0..cols).map(|c| {
+            let column = (0..rows).map(|r| match output.entries.get(c * rows + r).copied().flatten() {
                 Some(a) => operand(spec, item, &constants, &a),
                 None => constants.value(0.0),
             });
@@ -297,7 +271,9 @@ fn temp(k: usize) -> Ident {
 /// item's input number `input`.
 fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usize) -> Ident {
     let Some(&group) = item.inputs.get(input) else {
-        return format_ident!("w{}", index);
+        unreachable!(
+            "`programs` checked that the tape's inputs are the item's, and the tape decoder that every read is within them"
+        );
     };
     match (group, group.local_prefix(), group.shape()) {
         (Input::Q, ..) => spec.coordinates.value[index].clone(),
@@ -309,7 +285,7 @@ fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usize) -> Iden
             format_ident!("{}_{}_{}", prefix, index % rows + 1, index / rows + 1)
         }
         (_, Some(prefix), _) => format_ident!("{}_{}", prefix, index + 1),
-        (_, None, _) => format_ident!("w{}", index),
+        (group, None, _) => unreachable!("only q, q' and p have no local prefix, not {group:?}"),
     }
 }
 
@@ -440,9 +416,9 @@ impl Constants {
                 }
             }
         }
-        for (rows, cols, entries) in &program.outputs {
-            for k in 0..rows * cols {
-                match entries.get(k).copied().flatten() {
+        for output in &program.outputs {
+            for k in 0..output.rows * output.cols {
+                match output.entries.get(k).copied().flatten() {
                     Some(Operand::Constant(v)) => uses.push(v),
                     None => uses.push(0.0),
                     Some(_) => {}
@@ -512,11 +488,12 @@ impl Constants {
 /// name equal to an argument (`q`, `gains`, ...) cannot shadow it before it is read.
 fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let mut used = BTreeSet::new();
-    let operands = program
-        .statements
-        .iter()
-        .flat_map(|s| s.args.iter())
-        .chain(program.outputs.iter().flat_map(|o| o.2.iter().flatten()));
+    let operands = program.statements.iter().flat_map(|s| s.args.iter()).chain(
+        program
+            .outputs
+            .iter()
+            .flat_map(|o| o.entries.iter().flatten()),
+    );
     for operand in operands {
         if let Operand::Input { input, index } = operand {
             used.insert((*input, *index));

@@ -504,3 +504,30 @@ pub fn for_plant(has_tangent: bool) -> impl Iterator<Item = &'static Item> {
         .iter()
         .filter(move |item| has_tangent || !item.belongs_to.needs_tangent())
 }
+
+/// Why a declared `name` would collide with a generated local name, if it would: the
+/// temporaries `w<k>` and the entries of the law inputs (`u_1`, `lambda_d_2`,
+/// `m_hat_1_2`, `epsilon1`, ...).
+pub fn reserved(name: &str) -> Option<String> {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if name.strip_prefix('w').is_some_and(digits) {
+        return Some("temporaries are named w<k>".to_string());
+    }
+    Input::ALL.into_iter().find_map(|group| {
+        let prefix = group.local_prefix()?;
+        let matches = match group.shape() {
+            Shape::Scalar => name == prefix,
+            _ => name
+                .strip_prefix(prefix)
+                .and_then(|rest| rest.strip_prefix('_'))
+                .is_some_and(|rest| rest.split('_').all(digits) && rest.split('_').count() <= 2),
+        };
+        matches.then(|| match group.shape() {
+            Shape::Scalar => format!("`{prefix}` is an input of the control laws"),
+            _ => format!(
+                "the entries of the law input `{}` are named {prefix}_<k>",
+                group.group()
+            ),
+        })
+    })
+}

@@ -10,6 +10,7 @@ pub mod bridge;
 pub mod chain;
 pub mod check;
 pub mod emit;
+mod errors;
 pub mod functions;
 pub mod items;
 mod parse;
@@ -22,9 +23,10 @@ use syn::Error;
 pub use bridge::Settings;
 pub use spec::PlantSpec;
 
+use crate::bridge::{Diagnostic, Response};
+use crate::errors::Errors;
 use crate::items::Item;
 use crate::spec::FieldName;
-use crate::tape::{Diagnostic, Response};
 
 /// Expands the tokens inside `plant! { ... }` with the settings of the environment.
 pub fn expand(input: TokenStream) -> TokenStream {
@@ -128,13 +130,13 @@ pub fn budget(
     programs: &[(&Item, tape::Program)],
     max_operations: usize,
 ) -> syn::Result<()> {
-    let mut errors: Option<Error> = None;
+    let mut errors = Errors::default();
     for (item, program) in programs {
         let operations = program.statements.len();
         if operations <= max_operations {
             continue;
         }
-        let error = Error::new(
+        errors.push(Error::new(
             spec.name.span(),
             format!(
                 "the generated `{}` of `{}` has {operations} operations, more than the budget of {max_operations}; \
@@ -142,13 +144,9 @@ pub fn budget(
                  VSC_MAX_OPERATIONS=<operations> if code this large is intended",
                 item.name, spec.name
             ),
-        );
-        match &mut errors {
-            Some(first) => first.combine(error),
-            None => errors = Some(error),
-        }
+        ));
     }
-    errors.map_or(Ok(()), Err)
+    errors.finish()
 }
 
 /// CasADi's own C code generation (`casadi.CodeGenerator`) of every function the macro
@@ -180,7 +178,7 @@ pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<Str
 
 /// The model checks' findings as errors at the fields and entries at fault.
 fn diagnostics(spec: &PlantSpec, diagnostics: &[Diagnostic]) -> syn::Result<()> {
-    let mut errors: Option<Error> = None;
+    let mut errors = Errors::default();
     for diagnostic in diagnostics {
         let field = FieldName::from_name(&diagnostic.field);
         let origin = match (field, diagnostic.entry.as_deref()) {
@@ -195,16 +193,12 @@ fn diagnostics(spec: &PlantSpec, diagnostics: &[Diagnostic]) -> syn::Result<()> 
         }
         .or_else(|| field.map(|f| spec.origin(f)))
         .filter(|origin| !origin.is_empty());
-        let error = match origin {
+        errors.push(match origin {
             Some(origin) => Error::new_spanned(origin, &diagnostic.message),
             None => Error::new(spec.name.span(), &diagnostic.message),
-        };
-        match &mut errors {
-            Some(first) => first.combine(error),
-            None => errors = Some(error),
-        }
+        });
     }
-    errors.map_or(Ok(()), Err)
+    errors.finish()
 }
 
 /// Pairs each item with its decoded tape, checking the tape is the one asked for.

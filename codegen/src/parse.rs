@@ -9,6 +9,7 @@ use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{Error, Token, braced, bracketed};
 
+use crate::errors::Errors;
 use crate::functions;
 use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
 
@@ -22,86 +23,92 @@ impl Parse for PlantSpec {
         let body;
         braced!(body in input);
         let mut fields = RawFields::default();
-        let mut errors: Option<Error> = None;
+        let mut errors = Errors::default();
         while !body.is_empty() {
             let key: Ident = body.parse()?;
             body.parse::<Token![:]>()?;
             let Some(field) = FieldName::from_name(&key.to_string()) else {
                 // Skip the value so every unknown field is reported, not just the first.
                 let _: TokenStream = parse_until_comma(&body)?;
-                push(
-                    &mut errors,
-                    Error::new(
-                        key.span(),
-                        format!(
-                            "unknown field `{key}`; expected one of coordinates, velocities, parameters, inertia, bias, constraint, tangent"
-                        ),
+                errors.push(Error::new(
+                    key.span(),
+                    format!(
+                        "unknown field `{key}`; expected one of coordinates, velocities, parameters, inertia, bias, constraint, tangent"
                     ),
-                );
+                ));
                 eat_comma(&body)?;
                 continue;
             };
-            if fields.has(field) {
-                push(
-                    &mut errors,
-                    Error::new(
-                        key.span(),
-                        format!("field `{key}` is given twice; keep one"),
-                    ),
-                );
-            }
-            if let Err(error) = fields.parse_value(field, &body) {
-                push(&mut errors, error);
+            if let Err(error) = fields.parse_value(field, &key, &body) {
+                errors.push(error);
                 let _: TokenStream = parse_until_comma(&body)?;
             }
             eat_comma(&body)?;
         }
-        if let Some(error) = errors {
-            return Err(error);
-        }
+        errors.finish()?;
         fields.finish(docs, vis, name)
+    }
+}
+
+/// One field of the declaration as parsed: empty until given, and given once.
+struct Slot<T>(Option<Field<T>>);
+
+impl<T> Default for Slot<T> {
+    fn default() -> Self {
+        Slot(None)
+    }
+}
+
+impl<T> Slot<T> {
+    /// Parses the field's value with `parse` and keeps it, or reports at `key` that
+    /// the field is given twice (the first value stands).
+    fn fill(
+        &mut self,
+        key: &Ident,
+        input: ParseStream,
+        parse: impl FnOnce(ParseStream) -> syn::Result<T>,
+    ) -> syn::Result<()> {
+        let origin = input.fork().parse::<ValueTokens>()?.0;
+        let value = parse(input)?;
+        if self.0.is_some() {
+            return Err(Error::new(
+                key.span(),
+                format!("field `{key}` is given twice; keep one"),
+            ));
+        }
+        self.0 = Some(field_of(value, origin));
+        Ok(())
     }
 }
 
 /// Field values as parsed, before the required ones are known to be present.
 #[derive(Default)]
 struct RawFields {
-    coordinates: Option<Field<Vec<Ident>>>,
-    velocities: Option<Field<Vec<Ident>>>,
-    parameters: Option<Field<Vec<Parameter>>>,
-    inertia: Option<Field<Vec<Vec<Entry>>>>,
-    bias: Option<Field<Vec<Entry>>>,
-    constraint: Option<Field<Vec<Entry>>>,
-    tangent: Option<Field<Vec<Entry>>>,
+    coordinates: Slot<Vec<Ident>>,
+    velocities: Slot<Vec<Ident>>,
+    parameters: Slot<Vec<Parameter>>,
+    inertia: Slot<Vec<Vec<Entry>>>,
+    bias: Slot<Vec<Entry>>,
+    constraint: Slot<Vec<Entry>>,
+    tangent: Slot<Vec<Entry>>,
 }
 
 impl RawFields {
-    fn has(&self, field: FieldName) -> bool {
+    fn parse_value(
+        &mut self,
+        field: FieldName,
+        key: &Ident,
+        input: ParseStream,
+    ) -> syn::Result<()> {
         match field {
-            FieldName::Coordinates => self.coordinates.is_some(),
-            FieldName::Velocities => self.velocities.is_some(),
-            FieldName::Parameters => self.parameters.is_some(),
-            FieldName::Inertia => self.inertia.is_some(),
-            FieldName::Bias => self.bias.is_some(),
-            FieldName::Constraint => self.constraint.is_some(),
-            FieldName::Tangent => self.tangent.is_some(),
+            FieldName::Coordinates => self.coordinates.fill(key, input, names),
+            FieldName::Velocities => self.velocities.fill(key, input, names),
+            FieldName::Parameters => self.parameters.fill(key, input, parameters),
+            FieldName::Inertia => self.inertia.fill(key, input, |i| matrix(i, field)),
+            FieldName::Bias => self.bias.fill(key, input, |i| vector(i, field)),
+            FieldName::Constraint => self.constraint.fill(key, input, |i| vector(i, field)),
+            FieldName::Tangent => self.tangent.fill(key, input, |i| vector(i, field)),
         }
-    }
-
-    fn parse_value(&mut self, field: FieldName, input: ParseStream) -> syn::Result<()> {
-        let origin = input.fork().parse::<ValueTokens>()?.0;
-        match field {
-            FieldName::Coordinates => self.coordinates = Some(field_of(names(input)?, origin)),
-            FieldName::Velocities => self.velocities = Some(field_of(names(input)?, origin)),
-            FieldName::Parameters => self.parameters = Some(field_of(parameters(input)?, origin)),
-            FieldName::Inertia => self.inertia = Some(field_of(matrix(input, field)?, origin)),
-            FieldName::Bias => self.bias = Some(field_of(vector(input, field)?, origin)),
-            FieldName::Constraint => {
-                self.constraint = Some(field_of(vector(input, field)?, origin))
-            }
-            FieldName::Tangent => self.tangent = Some(field_of(vector(input, field)?, origin)),
-        }
-        Ok(())
     }
 
     fn finish(
@@ -126,28 +133,31 @@ impl RawFields {
                 format!("missing field `{field}` in the declaration of `{name}`; add {add}"),
             )
         };
-        let mut errors = None;
-        let mut require = |present: bool, field: &str| {
-            if !present {
-                push(&mut errors, missing(field));
+        let fields = (
+            self.coordinates.0,
+            self.velocities.0,
+            self.inertia.0,
+            self.bias.0,
+            self.constraint.0,
+        );
+        let (coordinates, velocities, inertia, bias, constraint) = match fields {
+            (Some(c), Some(v), Some(i), Some(b), Some(p)) => (c, v, i, b, p),
+            (c, v, i, b, p) => {
+                let mut errors = Errors::default();
+                let present = [
+                    (c.is_some(), "coordinates"),
+                    (v.is_some(), "velocities"),
+                    (i.is_some(), "inertia"),
+                    (b.is_some(), "bias"),
+                    (p.is_some(), "constraint"),
+                ];
+                for (_, field) in present.iter().filter(|(present, _)| !present) {
+                    errors.push(missing(field));
+                }
+                return Err(errors
+                    .finish()
+                    .expect_err("one of the required fields is missing"));
             }
-        };
-        require(self.coordinates.is_some(), "coordinates");
-        require(self.velocities.is_some(), "velocities");
-        require(self.inertia.is_some(), "inertia");
-        require(self.bias.is_some(), "bias");
-        require(self.constraint.is_some(), "constraint");
-        if let Some(error) = errors {
-            return Err(error);
-        }
-        let (Some(coordinates), Some(velocities), Some(inertia), Some(bias), Some(constraint)) = (
-            self.coordinates,
-            self.velocities,
-            self.inertia,
-            self.bias,
-            self.constraint,
-        ) else {
-            return Err(missing("coordinates"));
         };
         let mut spec = PlantSpec {
             docs,
@@ -157,11 +167,12 @@ impl RawFields {
             velocities,
             parameters: self
                 .parameters
+                .0
                 .unwrap_or_else(|| Field::synthetic(Vec::new())),
             inertia,
             bias,
             constraint,
-            tangent: self.tangent,
+            tangent: self.tangent.0,
         };
         resolve_constants(&mut spec);
         Ok(spec)
@@ -214,13 +225,6 @@ fn resolve_constants(spec: &mut PlantSpec) {
 
 fn field_of<T>(value: T, origin: TokenStream) -> Field<T> {
     Field { value, origin }
-}
-
-fn push(errors: &mut Option<Error>, error: Error) {
-    match errors {
-        Some(first) => first.combine(error),
-        None => *errors = Some(error),
-    }
 }
 
 /// The tokens of one field value: everything up to the next top-level comma.
@@ -339,32 +343,26 @@ fn matrix(input: ParseStream, field: FieldName) -> syn::Result<Vec<Vec<Entry>>> 
     let content;
     bracketed!(content in input);
     let mut rows = Vec::new();
-    let mut errors = None;
+    let mut errors = Errors::default();
     while !content.is_empty() {
         if !content.peek(syn::token::Bracket) {
             let stray: TokenStream = parse_until_comma(&content)?;
-            push(
-                &mut errors,
-                Error::new_spanned(
-                    stray,
-                    format!(
-                        "`{}` must be a matrix written row by row, like `[[a, b], [c, d]]`",
-                        field.as_str()
-                    ),
+            errors.at(
+                &stray,
+                format!(
+                    "`{}` must be a matrix written row by row, like `[[a, b], [c, d]]`",
+                    field.as_str()
                 ),
             );
         } else {
             match vector(&content, field) {
                 Ok(row) => rows.push(row),
-                Err(error) => push(&mut errors, error),
+                Err(error) => errors.push(error),
             }
         }
         eat_comma(&content)?;
     }
-    match errors {
-        Some(error) => Err(error),
-        None => Ok(rows),
-    }
+    errors.finish().map(|()| rows)
 }
 
 /// `[a, b]`
@@ -373,20 +371,17 @@ fn vector(input: ParseStream, field: FieldName) -> syn::Result<Vec<Entry>> {
     bracketed!(content in input);
     let list = Punctuated::<syn::Expr, Token![,]>::parse_terminated(&content)?;
     let mut entries = Vec::new();
-    let mut errors = None;
+    let mut errors = Errors::default();
     for expr in list {
         match lower(&expr, field) {
             Ok(lowered) => entries.push(Entry {
                 expr: lowered,
                 origin: expr.to_token_stream(),
             }),
-            Err(error) => push(&mut errors, error),
+            Err(error) => errors.push(error),
         }
     }
-    match errors {
-        Some(error) => Err(error),
-        None => Ok(entries),
-    }
+    errors.finish().map(|()| entries)
 }
 
 /// Turns a Rust expression into the declaration language, rejecting everything else

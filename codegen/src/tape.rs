@@ -1,70 +1,8 @@
 //! CasADi's answer: per function, its algorithm as an instruction tape, decoded here
 //! into a straight-line [`Program`] of single assignments.
 
-use serde::Deserialize;
-
+use crate::bridge::{Instruction, Tape};
 use crate::functions::{self, Function};
-
-/// The bridge script's response (docs/BRIDGE.md).
-#[derive(Clone, Debug, Deserialize)]
-pub struct Response {
-    /// The CasADi version that derived it.
-    pub casadi: String,
-    /// Problems the model checks found.
-    pub diagnostics: Vec<Diagnostic>,
-    /// One tape per requested function, in request order.
-    pub functions: Vec<Tape>,
-}
-
-/// A model check that failed at the sample points.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Diagnostic {
-    /// `inertia`, `constraint` or `tangent`.
-    pub field: String,
-    /// The entry at fault (`[i]` or `[i, j]`), if one is.
-    pub entry: Option<Vec<usize>>,
-    /// What is wrong and how to fix it.
-    pub message: String,
-}
-
-/// A CasADi function's algorithm, as `instruction_id/input/output/constant` give it.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Tape {
-    /// The function's name.
-    pub name: String,
-    /// Its inputs.
-    pub inputs: Vec<TapeInput>,
-    /// Its outputs with their sparsity.
-    pub outputs: Vec<TapeOutput>,
-    /// The instructions, `[op, input, output, constant bits]`.
-    pub instructions: Vec<Instruction>,
-}
-
-/// One instruction: CasADi's operation name, `instruction_input`,
-/// `instruction_output`, and for `OP_CONST` the constant's IEEE-754 bits.
-pub type Instruction = (String, Vec<usize>, Vec<usize>, Option<u64>);
-
-/// An input of a tape.
-#[derive(Clone, Debug, Deserialize)]
-pub struct TapeInput {
-    /// The input group (`q`, `qd`, `u`, `p`).
-    pub group: String,
-    /// Its number of entries.
-    pub size: usize,
-}
-
-/// An output of a tape.
-#[derive(Clone, Debug, Deserialize)]
-pub struct TapeOutput {
-    /// The output's name.
-    pub name: String,
-    /// Rows.
-    pub rows: usize,
-    /// Columns.
-    pub cols: usize,
-    /// Structural nonzeros `[row, col]`, in nonzero order.
-    pub nonzeros: Vec<(usize, usize)>,
-}
 
 /// A value a statement reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,16 +66,25 @@ pub struct Statement {
 }
 
 /// A function as straight-line code: statements in order (statement `k` defines
-/// `Temp(k)`), and each output's entries, dense and column-major (`None` is a
-/// structural zero).
+/// `Temp(k)`), and its outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {
-    /// The function's name.
-    pub name: String,
     /// The statements, each used at least once.
     pub statements: Vec<Statement>,
-    /// Per output: rows, columns and entries.
-    pub outputs: Vec<(usize, usize, Vec<Option<Operand>>)>,
+    /// The outputs, in the function's order.
+    pub outputs: Vec<Output>,
+}
+
+/// One output of a [`Program`]: its shape and its entries, dense and column-major
+/// (`None` is a structural zero).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    /// The entries, column by column.
+    pub entries: Vec<Option<Operand>>,
 }
 
 /// Why a tape could not be turned into a program.
@@ -183,12 +130,22 @@ impl Tape {
         };
         let mut slots: Vec<Option<Operand>> = Vec::new();
         let mut statements = Vec::new();
-        let mut outputs: Vec<(usize, usize, Vec<Option<Operand>>)> = self
+        let mut outputs: Vec<Output> = self
             .outputs
             .iter()
-            .map(|o| (o.rows, o.cols, vec![None; o.rows * o.cols]))
+            .map(|o| Output {
+                rows: o.rows,
+                cols: o.cols,
+                entries: vec![None; o.rows * o.cols],
+            })
             .collect();
-        for (k, (name, input, output, constant)) in self.instructions.iter().enumerate() {
+        for (k, instruction) in self.instructions.iter().enumerate() {
+            let Instruction {
+                op: name,
+                input,
+                output,
+                constant,
+            } = instruction;
             let read = |slots: &[Option<Operand>], i: usize| -> Result<Operand, TapeError> {
                 slots.get(i).copied().flatten().ok_or_else(|| {
                     malformed(format!("instruction {k} reads the unset work slot {i}"))
@@ -220,7 +177,7 @@ impl Tape {
                         return Err(malformed(format!("OP_OUTPUT {k} has a bad shape")));
                     };
                     let operand = read(&slots, slot)?;
-                    let (Some(spec), Some((_, _, entries))) =
+                    let (Some(spec), Some(Output { entries, .. })) =
                         (self.outputs.get(o), outputs.get_mut(o))
                     else {
                         return Err(malformed(format!(
@@ -240,7 +197,12 @@ impl Tape {
                     *entry = Some(operand);
                     continue;
                 }
-                "OP_ASSIGN" => read(&slots, *input.first().unwrap_or(&usize::MAX))?,
+                "OP_ASSIGN" => {
+                    let &[source] = input.as_slice() else {
+                        return Err(malformed(format!("OP_ASSIGN {k} has a bad shape")));
+                    };
+                    read(&slots, source)?
+                }
                 op_name => {
                     let args = input
                         .iter()
@@ -262,7 +224,6 @@ impl Tape {
             slots[slot] = Some(value);
         }
         Ok(eliminate_dead(Program {
-            name: self.name.clone(),
             statements,
             outputs,
         }))
@@ -314,7 +275,11 @@ fn eliminate_dead(program: Program) -> Program {
             live[*t] = true;
         }
     };
-    for operand in program.outputs.iter().flat_map(|o| o.2.iter().flatten()) {
+    for operand in program
+        .outputs
+        .iter()
+        .flat_map(|o| o.entries.iter().flatten())
+    {
         mark(&mut live, operand);
     }
     for k in (0..program.statements.len()).rev() {
@@ -346,19 +311,16 @@ fn eliminate_dead(program: Program) -> Program {
     let outputs = program
         .outputs
         .iter()
-        .map(|(rows, cols, entries)| {
-            (
-                *rows,
-                *cols,
-                entries
-                    .iter()
-                    .map(|e| e.map(|o| rename(&renumber, &o)))
-                    .collect(),
-            )
+        .map(|output| Output {
+            entries: output
+                .entries
+                .iter()
+                .map(|e| e.map(|o| rename(&renumber, &o)))
+                .collect(),
+            ..*output
         })
         .collect();
     Program {
-        name: program.name,
         statements,
         outputs,
     }
@@ -367,6 +329,7 @@ fn eliminate_dead(program: Program) -> Program {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bridge::{TapeInput, TapeOutput};
 
     type Row<'a> = (&'a str, Vec<usize>, Vec<usize>, Option<u64>);
 
@@ -378,14 +341,18 @@ mod tests {
                 size: 2,
             }],
             outputs: vec![TapeOutput {
-                name: "y".into(),
                 rows: 2,
                 cols: 1,
                 nonzeros: vec![(1, 0)],
             }],
             instructions: instructions
                 .into_iter()
-                .map(|(op, i, o, c)| (op.to_string(), i, o, c))
+                .map(|(op, input, output, constant)| Instruction {
+                    op: op.to_string(),
+                    input,
+                    output,
+                    constant,
+                })
                 .collect(),
         }
     }
@@ -414,7 +381,11 @@ mod tests {
         );
         assert_eq!(
             program.outputs,
-            vec![(2, 1, vec![None, Some(Operand::Temp(0))])]
+            vec![Output {
+                rows: 2,
+                cols: 1,
+                entries: vec![None, Some(Operand::Temp(0))]
+            }]
         );
     }
 

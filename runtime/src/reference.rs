@@ -106,13 +106,6 @@ pub const PINV_RELATIVE_TOLERANCE: f64 = 1e-10;
 /// the numerical rank of `K` is not `n − m` (see [`PINV_RELATIVE_TOLERANCE`]).
 pub struct Reference<'a, P: ?Sized>(pub &'a P);
 
-impl<'a, P: ?Sized> Reference<'a, P> {
-    /// The reference for the declared expressions of `plant`.
-    pub const fn new(plant: &'a P) -> Self {
-        Self(plant)
-    }
-}
-
 impl<P: ?Sized> Clone for Reference<'_, P> {
     fn clone(&self) -> Self {
         *self

@@ -4,14 +4,14 @@
 mod cache;
 mod python;
 mod request;
+mod response;
 mod settings;
 
 use std::fmt;
 
 pub use request::request;
+pub use response::{Diagnostic, Instruction, Response, Tape, TapeInput, TapeOutput};
 pub use settings::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
-
-use crate::tape::Response;
 
 /// The CasADi version the bridge script requires; part of every cache key.
 pub const CASADI_VERSION: &str = "3.8.2";
