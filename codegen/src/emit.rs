@@ -175,11 +175,7 @@ fn parameters_impl(spec: &PlantSpec) -> TokenStream {
 }
 
 fn size(spec: &PlantSpec, size: Size) -> usize {
-    match size {
-        Size::N => spec.n(),
-        Size::M => spec.m(),
-        Size::P => spec.p(),
-    }
+    size.of(spec)
 }
 
 /// One trait method: bindings of the inputs it uses, one `let` per statement, and

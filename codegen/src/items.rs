@@ -265,6 +265,17 @@ pub enum Size {
     P,
 }
 
+impl Size {
+    /// The number this size stands for in `spec`.
+    pub fn of(self, spec: &crate::spec::PlantSpec) -> usize {
+        match self {
+            Size::N => spec.n(),
+            Size::M => spec.m(),
+            Size::P => spec.p(),
+        }
+    }
+}
+
 /// One output of a generated function: a column vector or a matrix.
 #[derive(Clone, Copy, Debug)]
 pub struct Output {

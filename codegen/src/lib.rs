@@ -230,6 +230,23 @@ fn programs<'a>(
                     expected.join(", ")
                 )));
             }
+            // The catalogue's output shapes, which the emitted signature promises.
+            let shapes = |rows: usize, cols: usize| format!("{rows} x {cols}");
+            let returned: Vec<String> =
+                tape.outputs.iter().map(|o| shapes(o.rows, o.cols)).collect();
+            let promised: Vec<String> = item
+                .outputs
+                .iter()
+                .map(|o| shapes(o.rows.of(spec), o.cols.map_or(1, |c| c.of(spec))))
+                .collect();
+            if returned != promised {
+                return Err(fail(format!(
+                    "the CasADi bridge returned `{}` with outputs of shape {} where {} was requested; this is a bug in vsc",
+                    item.name,
+                    returned.join(", "),
+                    promised.join(", ")
+                )));
+            }
             let program = tape.program().map_err(|e| fail(e.to_string()))?;
             Ok((*item, program))
         })
@@ -238,6 +255,54 @@ fn programs<'a>(
 
 #[cfg(test)]
 mod tests {
+    use crate::bridge::{Response, Tape, TapeInput, TapeOutput};
+
+    #[test]
+    fn a_tape_whose_outputs_are_not_the_catalogues_shapes_is_refused() {
+        let spec = super::parse(quote::quote! {
+            pub struct P {
+                coordinates: [x, y],
+                velocities: [dx, dy],
+                parameters: { m: 1.0 },
+                inertia: [[m, 0.0], [0.0, m]],
+                bias: [0.0, 0.0],
+                constraint: [y - x],
+            }
+        })
+        .unwrap();
+        let inertia = crate::items::for_plant(false).next().unwrap();
+        assert_eq!(inertia.name, "inertia");
+        let response = |rows, cols| Response {
+            diagnostics: Vec::new(),
+            functions: vec![Tape {
+                name: "inertia".into(),
+                inputs: vec![
+                    TapeInput {
+                        group: "q".into(),
+                        size: 2,
+                    },
+                    TapeInput {
+                        group: "p".into(),
+                        size: 1,
+                    },
+                ],
+                outputs: vec![TapeOutput {
+                    rows,
+                    cols,
+                    nonzeros: Vec::new(),
+                }],
+                instructions: Vec::new(),
+            }],
+        };
+        assert!(super::programs(&spec, &[inertia], &response(2, 2)).is_ok());
+        let error = super::programs(&spec, &[inertia], &response(2, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("outputs of shape 2 x 1 where 2 x 2 was requested"),
+            "{error}"
+        );
+    }
     #[test]
     fn every_expansion_names_every_variable_for_cargo_to_track() {
         // Even an expansion that is only an error: fixing a variable must re-expand it.
