@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod bridge;
+#[cfg(feature = "bench")]
 pub mod chain;
 pub mod check;
 pub mod emit;
@@ -160,6 +161,7 @@ pub fn budget(
 /// # Errors
 ///
 /// As [`derive`].
+#[cfg(feature = "bench")]
 pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
     check::check(spec)?;
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();

@@ -117,6 +117,8 @@ fn the_macro_emits_the_error_and_the_struct_instead_of_the_code() {
     );
 }
 
+/// Needs the chain builder (feature `bench`; CI runs it).
+#[cfg(feature = "bench")]
 #[test]
 fn the_default_budget_admits_the_planar_chains_of_the_scaling_study() {
     let settings = Settings::from_env();

@@ -147,6 +147,7 @@ pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Respon
 /// # Errors
 ///
 /// As [`derive`].
+#[cfg(feature = "bench")]
 pub fn derive_with_c_source(
     request: &serde_json::Value,
     settings: &Settings,
