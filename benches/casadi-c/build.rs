@@ -78,9 +78,7 @@ fn main() {
         let casadi_file = out.join(format!("{name}_casadi.c"));
         fs::write(&casadi_file, c_source).expect("write to OUT_DIR");
 
-        let functions: Vec<&str> = vsc_codegen::items::for_plant(spec.tangent.is_some())
-            .map(|item| item.name)
-            .collect();
+        let functions: Vec<&str> = vsc_codegen::item_names(spec.tangent.is_some()).collect();
         let shim = shim(&name, &casadi_file, &functions);
         let shim_file = out.join(format!("{name}_shim.c"));
         fs::write(&shim_file, shim).expect("write to OUT_DIR");

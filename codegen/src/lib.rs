@@ -1,32 +1,39 @@
 //! The vsc pipeline: a `plant!` declaration becomes a [`PlantSpec`], is checked
-//! ([`check`]), sent to CasADi through the [`bridge`], comes back as instruction
-//! [`tape`]s and is emitted as straight-line Rust ([`emit`]).
+//! ([`check`]), sent to CasADi through the bridge (docs/BRIDGE.md), comes back as
+//! instruction tapes decoded into [`Program`]s, and is emitted as straight-line Rust
+//! ([`emit`]).
 //!
 //! `vsc-derive` is a thin wrapper around [`expand`]; a build script or a command-line
-//! tool can drive the same pipeline with [`expand_spec`].
+//! tool can drive the same pipeline with [`parse`], [`generate`] (or [`expand_spec`],
+//! which also emits the struct after an error) and [`Settings`]. [`derive`](fn@derive) and
+//! [`emit`] are the two halves of [`generate`], for tools that report on the derived
+//! programs (`vsc-expand --stats`, the scaling study). The declaration's syntax tree is
+//! [`spec`]; everything else is internal.
 #![deny(missing_docs)]
 
-pub mod bridge;
+pub(crate) mod bridge;
 #[cfg(feature = "bench")]
 pub mod chain;
-pub mod check;
-pub mod emit;
+pub(crate) mod check;
+pub(crate) mod emit;
 mod errors;
-pub mod functions;
-pub mod items;
+pub(crate) mod functions;
+pub(crate) mod items;
 mod parse;
 pub mod spec;
-pub mod tape;
+pub(crate) mod tape;
 
 use proc_macro2::TokenStream;
 use syn::Error;
 
-pub use bridge::Settings;
+pub use bridge::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
+pub use items::Item;
 pub use spec::PlantSpec;
+pub use tape::Program;
 
 use crate::bridge::{Diagnostic, Response};
 use crate::errors::Errors;
-use crate::items::Item;
+
 use crate::spec::FieldName;
 
 /// Expands the tokens inside `plant! { ... }` with the settings of the environment.
@@ -85,17 +92,44 @@ pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
 ///
 /// # Errors
 ///
-/// As [`derive`].
+/// As [`derive`](fn@derive).
 pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStream> {
     let programs = derive(spec, settings)?;
     Ok(emit::plant(spec, &programs))
+}
+
+/// Checks the declaration itself (names, shapes, which fields may use velocities),
+/// before anything is derived.
+///
+/// # Errors
+///
+/// Every problem, each at its span.
+pub fn check(spec: &PlantSpec) -> syn::Result<()> {
+    check::check(spec)
+}
+
+/// The names of the items a plant gets (its methods, which are also the CasADi
+/// functions), in the order they are derived and emitted; with `tangent`, the
+/// transformed model's and the laws on it too.
+pub fn item_names(tangent: bool) -> impl Iterator<Item = &'static str> {
+    items::for_plant(tangent).map(|item| item.name)
+}
+
+/// The plant's Rust from its derived programs: the second half of [`generate`].
+pub fn emit(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
+    emit::plant(spec, programs)
+}
+
+/// The length of the formatted source of one generated method, for size reports.
+pub fn method_source_len(spec: &PlantSpec, item: &Item, program: &Program) -> usize {
+    emit::method_source_len(spec, item, program)
 }
 
 /// Checks `spec` and derives every item it gets as a straight-line program.
 ///
 /// # Errors
 ///
-/// Everything [`check::check`] finds, the bridge's failures (at the struct's name),
+/// Everything [`check`](fn@check) finds, the bridge's failures (at the struct's name),
 /// the model checks CasADi's evaluation finds (at the field or entry at fault), and
 /// every function whose straight-line program is longer than
 /// [`Settings::max_operations`] (at the struct's name, see [`budget`]).
@@ -160,7 +194,7 @@ pub fn budget(
 ///
 /// # Errors
 ///
-/// As [`derive`].
+/// As [`derive`](fn@derive).
 #[cfg(feature = "bench")]
 pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
     check::check(spec)?;
@@ -257,7 +291,8 @@ fn programs<'a>(
 
 #[cfg(test)]
 mod tests {
-    use crate::bridge::{Response, Tape, TapeInput, TapeOutput};
+    use crate::bridge::response::{TapeInput, TapeOutput};
+    use crate::bridge::{Response, Tape};
 
     #[test]
     fn a_tape_whose_outputs_are_not_the_catalogues_shapes_is_refused() {

@@ -97,7 +97,8 @@ pub enum Expr {
     /// `a.powf(b)`.
     Powf(Box<Expr>, Box<Expr>),
     /// `a.sqrt()`, `y.atan2(x)`, ... (or `sqrt(a)`, `atan2(y, x)`): a function of
-    /// [`functions`](crate::functions) on its arguments, the receiver first.
+    /// the language's table (`codegen/src/functions.rs`) on its arguments, the receiver
+    /// first.
     Call(&'static Function, Vec<Expr>),
 }
 

@@ -329,7 +329,7 @@ fn eliminate_dead(program: Program) -> Program {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bridge::{TapeInput, TapeOutput};
+    use crate::bridge::response::{TapeInput, TapeOutput};
 
     type Row<'a> = (&'a str, Vec<usize>, Vec<usize>, Option<u64>);
 

@@ -123,20 +123,14 @@ fn the_macro_emits_the_error_and_the_struct_instead_of_the_code() {
 fn the_default_budget_admits_the_planar_chains_of_the_scaling_study() {
     let settings = Settings::from_env();
     assert_eq!(
-        vsc_codegen::bridge::DEFAULT_MAX_OPERATIONS,
+        vsc_codegen::DEFAULT_MAX_OPERATIONS,
         200_000,
         "docs and README name this default"
     );
     if std::env::var_os("VSC_MAX_OPERATIONS").is_none() {
-        assert_eq!(
-            settings.max_operations,
-            vsc_codegen::bridge::DEFAULT_MAX_OPERATIONS
-        );
+        assert_eq!(settings.max_operations, vsc_codegen::DEFAULT_MAX_OPERATIONS);
     }
     let spec = vsc_codegen::chain::planar_chain(4);
-    vsc_codegen::derive(
-        &spec,
-        &with_budget(vsc_codegen::bridge::DEFAULT_MAX_OPERATIONS),
-    )
-    .expect("the 4-link chain is far below the default budget");
+    vsc_codegen::derive(&spec, &with_budget(vsc_codegen::DEFAULT_MAX_OPERATIONS))
+        .expect("the 4-link chain is far below the default budget");
 }

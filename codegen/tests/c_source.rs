@@ -20,13 +20,10 @@ fn the_c_source_exports_every_generated_function() {
     .unwrap();
     let settings = Settings::from_env();
     let source = vsc_codegen::casadi_c_source(&spec, &settings).expect("the paper's plant");
-    for item in vsc_codegen::items::for_plant(true) {
+    for name in vsc_codegen::item_names(true) {
         for export in [
-            format!(
-                "int {}(const casadi_real** arg, casadi_real** res,",
-                item.name
-            ),
-            format!("int {}_work(", item.name),
+            format!("int {name}(const casadi_real** arg, casadi_real** res,"),
+            format!("int {name}_work("),
         ] {
             assert!(source.contains(&export), "no `{export}` in the C source");
         }

@@ -238,6 +238,6 @@ fn chain_constraint_is_the_end_effector_height_and_the_tangent_the_other_joints(
 #[test]
 fn chain_specs_pass_the_checks_of_the_macro() {
     for n in 2..=8 {
-        vsc_codegen::check::check(&planar_chain(n)).expect("the chain spec is valid");
+        vsc_codegen::check(&planar_chain(n)).expect("the chain spec is valid");
     }
 }

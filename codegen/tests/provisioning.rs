@@ -40,7 +40,7 @@ fn settings(python: Option<PathBuf>, cache_dir: PathBuf) -> Settings {
         cache_dir,
         timeout: Duration::from_secs(60),
         use_cache: true,
-        max_operations: vsc_codegen::bridge::DEFAULT_MAX_OPERATIONS,
+        max_operations: vsc_codegen::DEFAULT_MAX_OPERATIONS,
     }
 }
 

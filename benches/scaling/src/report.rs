@@ -81,10 +81,10 @@ pub fn codegen(n: usize, runs: usize) -> Row {
         .map(|(item, program)| Size {
             name: item.name,
             operations: program.statements.len(),
-            bytes: vsc_codegen::emit::method_source_len(&spec, item, program),
+            bytes: vsc_codegen::method_source_len(&spec, item, program),
         })
         .collect();
-    let expansion = vsc_codegen::emit::plant(&spec, &programs);
+    let expansion = vsc_codegen::emit(&spec, &programs);
     let expansion_bytes = syn::parse2::<syn::File>(expansion)
         .map(|file| prettyplease::unparse(&file).len())
         .expect("the expansion parses");

@@ -122,7 +122,7 @@ fn print_stats(spec: &vsc_codegen::PlantSpec, settings: &vsc_codegen::Settings) 
                 "function", "operations", "emitted bytes"
             );
             for (item, program) in &programs {
-                let bytes = vsc_codegen::emit::method_source_len(spec, item, program);
+                let bytes = vsc_codegen::method_source_len(spec, item, program);
                 println!(
                     "  {:<22} {:>10} {:>14}",
                     item.name,

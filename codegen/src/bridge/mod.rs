@@ -4,13 +4,13 @@
 mod cache;
 mod python;
 mod request;
-mod response;
+pub(crate) mod response;
 mod settings;
 
 use std::fmt;
 
 pub use request::request;
-pub use response::{Diagnostic, Instruction, Response, Tape, TapeInput, TapeOutput};
+pub use response::{Diagnostic, Instruction, Response, Tape};
 pub use settings::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
 
 /// The CasADi version the bridge script requires; part of every cache key.
