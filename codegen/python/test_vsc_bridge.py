@@ -22,8 +22,68 @@ import vsc_bridge
 
 SCRIPT = pathlib.Path(__file__).with_name("vsc_bridge.py")
 
-ALL = {name: list(groups) for name, (groups, _, _) in vsc_bridge.FUNCTIONS.items()}
-NO_TANGENT = {name: list(groups) for name, (groups, _, tangent) in vsc_bridge.FUNCTIONS.items() if not tangent}
+# What the Rust catalogue (codegen/src/items.rs) sends: each function's input groups and
+# outputs, with their shapes in terms of n coordinates, m constraints, P = n - m free
+# coordinates and the number of parameters. The bridge keeps no copy of it; this is the
+# tests' own, to make the requests.
+SHAPES = {
+    "q": lambda n, m, free, p: (n, 1), "qd": lambda n, m, free, p: (n, 1),
+    "u": lambda n, m, free, p: (n, 1), "p": lambda n, m, free, p: (p, 1),
+    "lambda": lambda n, m, free, p: (m, 1), "q_d": lambda n, m, free, p: (n, 1),
+    "dq_d": lambda n, m, free, p: (n, 1), "ddq_d": lambda n, m, free, p: (n, 1),
+    "x2_d": lambda n, m, free, p: (free, 1), "dx2_d": lambda n, m, free, p: (free, 1),
+    "ddx2_d": lambda n, m, free, p: (free, 1), "lambda_d": lambda n, m, free, p: (m, 1),
+    "integral": lambda n, m, free, p: (free, 1), "c_q": lambda n, m, free, p: (n, 1),
+    "c_x2": lambda n, m, free, p: (free, 1), "epsilon1": lambda n, m, free, p: (1, 1),
+    "epsilon2": lambda n, m, free, p: (1, 1), "m_hat": lambda n, m, free, p: (n, n),
+    "n_hat": lambda n, m, free, p: (n, n), "h_hat": lambda n, m, free, p: (n, 1),
+    "w_hat": lambda n, m, free, p: (free, 1), "g_f": lambda n, m, free, p: (m, m),
+    "g_v": lambda n, m, free, p: (free, 1), "g_d": lambda n, m, free, p: (free, 1),
+    "surface": lambda n, m, free, p: (1, 1),
+    "N": lambda n, m, free, p: n, "M": lambda n, m, free, p: m, "P": lambda n, m, free, p: free,
+}
+T_VSC_INPUTS = ["q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "integral", "c_x2", "epsilon1",
+                "epsilon2", "w_hat", "g_f", "surface", "p"]
+CTC_INPUTS = ["q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "g_v", "g_d", "g_f", "p"]
+CATALOGUE = {
+    "inertia": (["q", "p"], [("M", "N", "N")], False),
+    "bias": (["q", "qd", "p"], [("F", "N", 1)], False),
+    "constraint": (["q", "p"], [("phi", "M", 1)], False),
+    "jacobian": (["q", "p"], [("J", "M", "N")], False),
+    "jacobian_dot_qdot": (["q", "qd", "p"], [("gamma", "M", 1)], False),
+    "contact_force": (["q", "qd", "u", "p"], [("lambda", "M", 1)], False),
+    "projector": (["q", "p"], [("K", "N", "N")], False),
+    "projector_pinv": (["q", "p"], [("K_pinv", "N", "N")], False),
+    "reduced_bias": (["q", "qd", "p"], [("H", "N", 1)], False),
+    "chart": (["q", "qd", "p"], [("x2", "P", 1), ("dx2", "P", 1)], True),
+    "transform": (["q", "p"], [("T", "N", "N")], True),
+    "transformed_inertia": (["q", "p"], [("M_bar", "N", "N")], True),
+    "transformed_bias": (["q", "qd", "p"], [("F_bar", "N", 1)], True),
+    "ns_vsc": (["q", "qd", "q_d", "dq_d", "ddq_d", "c_q", "epsilon1", "epsilon2", "m_hat", "n_hat", "h_hat", "p"],
+               [("u", "N", 1)], False),
+    "t_vsc": (T_VSC_INPUTS, [("u", "N", 1)], True),
+    "t_vsc_force_sensitivity": (T_VSC_INPUTS, [("B", "N", "M")], True),
+    "ctc": (CTC_INPUTS, [("u", "N", 1)], True),
+    "ctc_force_sensitivity": (CTC_INPUTS, [("B", "N", "M")], True),
+}
+ALL = {name: list(inputs) for name, (inputs, _, _) in CATALOGUE.items()}
+NO_TANGENT = {name: list(inputs) for name, (inputs, _, tangent) in CATALOGUE.items() if not tangent}
+
+
+def function_entries(functions, n, m, p):
+    """The request's `functions`: each name with its inputs (a subset of the catalogue's,
+    or all of them) and the catalogue's outputs, with shapes."""
+    free = max(n - m, 0)
+    dim = (lambda d: d if isinstance(d, int) else SHAPES[d](n, m, free, p))
+    entries = []
+    for name, inputs in functions.items():
+        outputs = CATALOGUE[name][1] if name in CATALOGUE else []
+        entries.append({
+            "name": name,
+            "inputs": [dict(zip(("group", "rows", "cols"), (g, *SHAPES[g](n, m, free, p)))) for g in inputs],
+            "outputs": [{"name": o, "rows": dim(r), "cols": dim(c)} for o, r, c in outputs],
+        })
+    return entries
 
 
 class E:
@@ -92,7 +152,7 @@ def j(tree):
 def request(coords, params, inertia, bias, constraint, tangent, functions=None):
     functions = ALL if functions is None else functions
     return {
-        "protocol": 1,
+        "protocol": 2,
         "name": "Test",
         "coordinates": coords,
         "velocities": ["d" + c for c in coords],
@@ -101,7 +161,7 @@ def request(coords, params, inertia, bias, constraint, tangent, functions=None):
         "bias": j(bias),
         "constraint": j(constraint),
         "tangent": None if tangent is None else j(tangent),
-        "functions": [{"name": k, "inputs": g} for k, g in functions.items()],
+        "functions": function_entries(functions, len(coords), len(constraint), len(params)),
     }
 
 
@@ -578,7 +638,7 @@ class PaperLaws(Checks):
             with self.assertRaisesRegex(vsc_bridge.BridgeError, f"function `{law}` needs a `tangent`"):
                 vsc_bridge.respond(req)
             req = paper_request({law: [grp for grp in ALL[law] if grp != "lambda"]})
-            with self.assertRaisesRegex(vsc_bridge.BridgeError, f"function `{law}` needs input group\\(s\\) lambda"):
+            with self.assertRaisesRegex(vsc_bridge.BridgeError, "needs the input group `lambda`"):
                 vsc_bridge.respond(req)
 
     def test_inputs_column_major(self):
@@ -1030,6 +1090,24 @@ class Process(unittest.TestCase):
         self.assertEqual(len(err.splitlines()), 1, err)
         self.assertIn("unknown op `cosh`", err)
         self.assertIn("bias[0]", err)
+
+    def test_shapes_come_from_the_request_and_are_checked(self):
+        # An output shape other than the one the function has.
+        req = paper_request({"inertia": ALL["inertia"]})
+        req["functions"][0]["outputs"][0]["rows"] = 3
+        with self.assertRaisesRegex(vsc_bridge.BridgeError, "output `M` is 2 x 2, 3 x 2 requested"):
+            vsc_bridge.respond(req)
+        # A group declared with two shapes.
+        req = paper_request({"t_vsc": ALL["t_vsc"], "ctc": ALL["ctc"]})
+        g_f = next(i for i in req["functions"][1]["inputs"] if i["group"] == "g_f")
+        g_f["rows"] = 2
+        with self.assertRaisesRegex(vsc_bridge.BridgeError, "input `g_f` is 2 x 1, but 1 x 1 elsewhere"):
+            vsc_bridge.respond(req)
+        # A law group's symbol has the shape the request gives it.
+        req = paper_request({"ns_vsc": ALL["ns_vsc"]})
+        plant = vsc_bridge.Plant(req)
+        vsc_bridge.resolve(req, plant)
+        self.assertEqual(plant.groups["m_hat"].shape, (2, 2))
 
     def test_unknown_casadi_function(self):
         req = paper_request()

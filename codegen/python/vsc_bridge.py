@@ -49,7 +49,7 @@ from functools import cached_property  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-PROTOCOL = 1
+PROTOCOL = 2
 
 SAMPLE_SEED = 20240601
 """Seed of the sample points of the model checks."""
@@ -73,40 +73,16 @@ BINARY = {
     "powf": ca.power,
 }
 
-GROUP_SHAPES = {
-    "q": lambda n, m, free: (n, 1),
-    "qd": lambda n, m, free: (n, 1),
-    "u": lambda n, m, free: (n, 1),
-    "p": None,  # one entry per declared parameter
-    "lambda": lambda n, m, free: (m, 1),
-    "q_d": lambda n, m, free: (n, 1),
-    "dq_d": lambda n, m, free: (n, 1),
-    "ddq_d": lambda n, m, free: (n, 1),
-    "x2_d": lambda n, m, free: (free, 1),
-    "dx2_d": lambda n, m, free: (free, 1),
-    "ddx2_d": lambda n, m, free: (free, 1),
-    "lambda_d": lambda n, m, free: (m, 1),
-    "integral": lambda n, m, free: (free, 1),
-    "c_q": lambda n, m, free: (n, 1),
-    "c_x2": lambda n, m, free: (free, 1),
-    "epsilon1": lambda n, m, free: (1, 1),
-    "epsilon2": lambda n, m, free: (1, 1),
-    "m_hat": lambda n, m, free: (n, n),
-    "n_hat": lambda n, m, free: (n, n),
-    "h_hat": lambda n, m, free: (n, 1),
-    "w_hat": lambda n, m, free: (free, 1),
-    "g_f": lambda n, m, free: (m, m),
-    "g_v": lambda n, m, free: (free, 1),
-    "g_d": lambda n, m, free: (free, 1),
-    "surface": lambda n, m, free: (1, 1),
-}
-"""Input group -> (n, m, P = n - m) -> (rows, cols) of its symbol (docs/BRIDGE.md).
+class Groups(dict):
+    """Input group name -> its SX symbol. q, qd, u and p are the plant's own; every other
+    group is made from the shape the request gives it (docs/BRIDGE.md): the Rust
+    catalogue is the one table of shapes. Matrix groups are `SX.sym(name, rows, cols)`:
+    their nonzeros, and so the `nonzero` of OP_INPUT, are column-major, nonzero k being
+    entry (k % rows, k // rows)."""
 
-Matrix groups are `SX.sym(name, rows, cols)`: their nonzeros, and so the `nonzero` of
-OP_INPUT, are column-major, nonzero k being entry (k % rows, k // rows).
-"""
-
-GROUPS = tuple(GROUP_SHAPES)
+    def __missing__(self, name):
+        raise BridgeError(f"a requested function needs the input group `{name}`, which no requested function "
+                          f"declares")
 
 EPSILON_FLOOR = 1e-30
 """Lower bound of the boundary layer width epsilon_i (normal in f32 as well)."""
@@ -330,12 +306,12 @@ class Plant:
         p_syms = [ca.SX.sym(name) for name in par_names]
         symbols = dict(zip(declared, q_syms + qd_syms + p_syms))
         self.q, self.qd = column(q_syms), column(qd_syms)
-        self.groups = {
+        self.groups = Groups({
             "q": self.q,
             "qd": self.qd,
             "u": column([ca.SX.sym(f"u{i + 1}") for i in range(n)]),
             "p": column(p_syms) if p_syms else ca.SX.sym("p", 0),
-        }
+        })
 
         inertia = expr_list(request, "inertia", n)
         if not all(isinstance(row, list) and len(row) == n for row in inertia):
@@ -349,10 +325,6 @@ class Plant:
             raise BridgeError("`constraint` must have at least one row")
         self.m = len(constraint)
         self.phi = column([to_sx(e, symbols, f"constraint[{i}]") for i, e in enumerate(constraint)])
-        free = max(n - self.m, 0)  # a wrong count is reported by the diagnostics
-        for group, shape in GROUP_SHAPES.items():
-            if group not in self.groups:
-                self.groups[group] = ca.SX.sym(group, *shape(n, self.m, free))
         tangent = request.get("tangent")
         if tangent is None:
             self.X2 = None
@@ -541,69 +513,97 @@ def boundary_layer(s, e, eps1, eps2):
     return ca.fmin(1, ca.fmax(-1, s / eps))
 
 
-T_VSC_INPUTS = ("q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "integral", "c_x2", "epsilon1",
-                "epsilon2", "w_hat", "g_f", "surface", "p")
-CTC_INPUTS = ("q", "qd", "lambda", "x2_d", "dx2_d", "ddx2_d", "lambda_d", "g_v", "g_d", "g_f", "p")
-
-FUNCTIONS = {
-    "inertia": (("q", "p"), (("M", "M"),), False),
-    "bias": (("q", "qd", "p"), (("F", "F"),), False),
-    "constraint": (("q", "p"), (("phi", "phi"),), False),
-    "jacobian": (("q", "p"), (("J", "J"),), False),
-    "jacobian_dot_qdot": (("q", "qd", "p"), (("gamma", "gamma"),), False),
-    "contact_force": (("q", "qd", "u", "p"), (("lambda", "lam"),), False),
-    "projector": (("q", "p"), (("K", "K"),), False),
-    "projector_pinv": (("q", "p"), (("K_pinv", "K_pinv"),), False),
-    "reduced_bias": (("q", "qd", "p"), (("H", "H"),), False),
-    "chart": (("q", "qd", "p"), (("x2", "X2"), ("dx2", "x2dot")), True),
-    "transform": (("q", "p"), (("T", "T"),), True),
-    "transformed_inertia": (("q", "p"), (("M_bar", "M_bar"),), True),
-    "transformed_bias": (("q", "qd", "p"), (("F_bar", "F_bar"),), True),
-    "ns_vsc": (("q", "qd", "q_d", "dq_d", "ddq_d", "c_q", "epsilon1", "epsilon2", "m_hat", "n_hat", "h_hat",
-                "p"), (("u", "ns_vsc"),), False),
-    "t_vsc": (T_VSC_INPUTS, (("u", "t_vsc"),), True),
-    "t_vsc_force_sensitivity": (T_VSC_INPUTS, (("B", "t_vsc_force_sensitivity"),), True),
-    "ctc": (CTC_INPUTS, (("u", "ctc"),), True),
-    "ctc_force_sensitivity": (CTC_INPUTS, (("B", "ctc_force_sensitivity"),), True),
+BUILDERS = {
+    "inertia": (lambda p: [p.M], False),
+    "bias": (lambda p: [p.F], False),
+    "constraint": (lambda p: [p.phi], False),
+    "jacobian": (lambda p: [p.J], False),
+    "jacobian_dot_qdot": (lambda p: [p.gamma], False),
+    "contact_force": (lambda p: [p.lam], False),
+    "projector": (lambda p: [p.K], False),
+    "projector_pinv": (lambda p: [p.K_pinv], False),
+    "reduced_bias": (lambda p: [p.H], False),
+    "chart": (lambda p: [p.X2, p.x2dot], True),
+    "transform": (lambda p: [p.T], True),
+    "transformed_inertia": (lambda p: [p.M_bar], True),
+    "transformed_bias": (lambda p: [p.F_bar], True),
+    "ns_vsc": (lambda p: [p.ns_vsc], False),
+    "t_vsc": (lambda p: [p.t_vsc], True),
+    "t_vsc_force_sensitivity": (lambda p: [p.t_vsc_force_sensitivity], True),
+    "ctc": (lambda p: [p.ctc], True),
+    "ctc_force_sensitivity": (lambda p: [p.ctc_force_sensitivity], True),
 }
-"""name -> (input groups it needs, ((output name, Plant attribute), ...), needs tangent)."""
+"""name -> (the plant's expressions it returns, whether it needs a `tangent`). The
+request names each function's inputs and outputs with their shapes (the Rust
+catalogue, codegen/src/items.rs); this is only how each is computed."""
+
+
+def shape_of(value, where):
+    """(rows, cols) of a request's {"rows", "cols"}, checked."""
+    if not isinstance(value, dict):
+        raise BridgeError(f"{where}: expected an object with `rows` and `cols`, got {value!r}")
+    rows, cols = value.get("rows"), value.get("cols")
+    if any(isinstance(x, bool) or not isinstance(x, int) or x < 0 for x in (rows, cols)):
+        raise BridgeError(f"{where}: `rows` and `cols` must be non-negative integers, got {rows!r}, {cols!r}")
+    return rows, cols
 
 
 def resolve(request, plant):
-    """Check the requested functions against FUNCTIONS; return (name, groups) pairs."""
+    """Check the requested functions against BUILDERS and make the symbols of their
+    input groups from the shapes given; return (name, groups, outputs) triples."""
     requested = request.get("functions")
     if not isinstance(requested, list):
         raise BridgeError("`functions` must be a list")
     resolved = []
     for spec in requested:
         name = spec.get("name") if isinstance(spec, dict) else None
-        if name not in FUNCTIONS:
-            raise BridgeError(f"unknown function `{name}`; known functions: {', '.join(FUNCTIONS)}")
-        groups = spec.get("inputs")
-        if not isinstance(groups, list) or any(g not in GROUPS or groups.count(g) > 1 for g in groups):
-            raise BridgeError(f"function `{name}`: inputs {groups!r} must be distinct groups among "
-                              f"{', '.join(GROUPS)}")
-        needed, _, needs_tangent = FUNCTIONS[name]
-        missing = [g for g in needed if g not in groups]
-        if missing:
-            raise BridgeError(f"function `{name}` needs input group(s) {', '.join(missing)}")
-        if needs_tangent and plant.X2 is None:
+        if name not in BUILDERS:
+            raise BridgeError(f"unknown function `{name}`; known functions: {', '.join(BUILDERS)}")
+        inputs, outputs = spec.get("inputs"), spec.get("outputs")
+        if not isinstance(inputs, list) or not isinstance(outputs, list):
+            raise BridgeError(f"function `{name}`: `inputs` and `outputs` must be lists")
+        groups = []
+        for entry in inputs:
+            group = entry.get("group") if isinstance(entry, dict) else None
+            if not isinstance(group, str) or not group.isidentifier() or group in groups:
+                raise BridgeError(f"function `{name}`: input {entry!r} must name a distinct group")
+            shape = shape_of(entry, f"function `{name}`, input `{group}`")
+            if group in plant.groups:
+                have = plant.groups[group].shape
+                if have != shape:
+                    raise BridgeError(f"function `{name}`: input `{group}` is {shape[0]} x {shape[1]}, but "
+                                      f"{have[0]} x {have[1]} elsewhere")
+            else:
+                plant.groups[group] = ca.SX.sym(group, *shape)
+            groups.append(group)
+        wanted = []
+        for k, entry in enumerate(outputs):
+            out = entry.get("name") if isinstance(entry, dict) else None
+            if not isinstance(out, str):
+                raise BridgeError(f"function `{name}`: output {k} has no `name`")
+            wanted.append((out, shape_of(entry, f"function `{name}`, output `{out}`")))
+        if BUILDERS[name][1] and plant.X2 is None:
             raise BridgeError(f"function `{name}` needs a `tangent`")
-        resolved.append((name, groups))
+        resolved.append((name, groups, wanted))
     return resolved
 
 
-def build(plant, name, groups):
-    """The CasADi Function `name` of the table in docs/BRIDGE.md, inputs `groups`."""
-    outputs = FUNCTIONS[name][1]
-    return ca.Function(
-        name,
-        [plant.groups[g] for g in groups],
-        [ca.sparsify(getattr(plant, attr)) for _, attr in outputs],
-        list(groups),
-        [out for out, _ in outputs],
-        {"cse": True},
-    )
+def build(plant, name, groups, outputs):
+    """The CasADi Function `name` on the input groups `groups`, its results checked
+    against the requested `outputs` ((name, (rows, cols)) pairs)."""
+    results = [ca.sparsify(expr) for expr in BUILDERS[name][0](plant)]
+    if len(results) != len(outputs):
+        raise BridgeError(f"function `{name}` returns {len(results)} outputs, {len(outputs)} requested")
+    for result, (out, shape) in zip(results, outputs):
+        if result.shape != shape:
+            raise BridgeError(f"function `{name}`: output `{out}` is {result.shape[0]} x {result.shape[1]}, "
+                              f"{shape[0]} x {shape[1]} requested")
+    try:
+        return ca.Function(name, [plant.groups[g] for g in groups], results, list(groups),
+                           [out for out, _ in outputs], {"cse": True})
+    except RuntimeError as error:
+        detail = str(error).strip().splitlines()[-1] if str(error).strip() else "CasADi refused it"
+        raise BridgeError(f"function `{name}` cannot be built on its inputs {', '.join(groups)}: {detail}") from None
 
 
 def bits(value):
@@ -796,7 +796,8 @@ def respond(request):
     if not isinstance(want_c, bool):
         raise BridgeError(f"`c_source` must be true or false, got {want_c!r}")
     diagnostics = Diagnostics(plant).run()
-    built = [] if diagnostics else [(build(plant, name, groups), groups) for name, groups in wanted]
+    built = [] if diagnostics else [(build(plant, name, groups, outputs), groups)
+                                    for name, groups, outputs in wanted]
     response = {"casadi": ca.__version__, "diagnostics": diagnostics,
                 "functions": [export(function, groups) for function, groups in built]}
     if want_c:

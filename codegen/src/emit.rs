@@ -13,7 +13,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::items::{Argument, Gains, Input, Item, Shape, Size, Trait};
+use crate::items::{Argument, Input, Item, Shape, Size, Trait};
 use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
 use crate::tape::{Op, Operand, Program};
 
@@ -53,17 +53,17 @@ pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
     }
 }
 
+/// `::vsc::<name><R, sizes...>` for a catalogue path (a trait or a gains type).
+fn vsc_path(spec: &PlantSpec, (name, sizes): (&str, &[Size])) -> TokenStream {
+    let name = format_ident!("{name}");
+    let sizes = sizes.iter().map(|s| count(s.of(spec)));
+    quote!(::vsc::#name<R, #(#sizes),*>)
+}
+
 /// `impl<R: Real> Trait<R, ...> for Name<R> { methods }`.
 fn trait_impl(spec: &PlantSpec, belongs_to: Trait, methods: &[TokenStream]) -> TokenStream {
     let name = &spec.name;
-    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
-    let path = match belongs_to {
-        Trait::Plant => quote!(::vsc::Plant<R, #n, #m>),
-        Trait::TransformedPlant => quote!(::vsc::TransformedPlant<R, #n, #m, #p>),
-        Trait::NsVsc => quote!(::vsc::NsVsc<R, #n, #m>),
-        Trait::TVsc => quote!(::vsc::TVsc<R, #n, #m, #p>),
-        Trait::Ctc => quote!(::vsc::Ctc<R, #n, #m, #p>),
-    };
+    let path = vsc_path(spec, belongs_to.path());
     quote! {
         #[automatically_derived]
         impl<R: ::vsc::Real> #path for #name<R> {
@@ -307,10 +307,9 @@ fn arguments(spec: &PlantSpec, item: &Item) -> Vec<TokenStream> {
                 Some(quote!(reference: &::vsc::ReferenceSample<R, #reference_size, #m>))
             }
             Argument::Integral => Some(quote!(integral: &::vsc::__private::SVector<R, #p>)),
-            Argument::Gains => item.gains.map(|gains| match gains {
-                Gains::NsVsc => quote!(gains: &::vsc::NsVscGains<R, #n>),
-                Gains::TVsc => quote!(gains: &::vsc::TVscGains<R, #m, #p>),
-                Gains::Ctc => quote!(gains: &::vsc::CtcGains<R, #m, #p>),
+            Argument::Gains => item.gains.map(|gains| {
+                let path = vsc_path(spec, gains.path());
+                quote!(gains: &#path)
             }),
             Argument::SelfParameters => None,
         })

@@ -180,6 +180,16 @@ impl Input {
         }
     }
 
+    /// The group's (rows, columns) in `spec`: what the bridge makes its symbol.
+    pub fn dimensions(self, spec: &crate::spec::PlantSpec) -> (usize, usize) {
+        match self.shape() {
+            Shape::Vector(rows) => (rows.of(spec), 1),
+            Shape::Matrix(rows, cols) => (rows.of(spec), cols.of(spec)),
+            Shape::Scalar => (1, 1),
+            Shape::Parameters => (spec.parameters.value.len(), 1),
+        }
+    }
+
     /// The method argument the group is read from.
     pub fn argument(self) -> Argument {
         match self {
@@ -228,6 +238,17 @@ pub enum Trait {
 }
 
 impl Trait {
+    /// The trait of `vsc` and its sizes after the scalar: `("TVsc", [N, M, P])`.
+    pub fn path(self) -> (&'static str, &'static [Size]) {
+        match self {
+            Trait::Plant => ("Plant", &[Size::N, Size::M]),
+            Trait::TransformedPlant => ("TransformedPlant", &[Size::N, Size::M, Size::P]),
+            Trait::NsVsc => ("NsVsc", &[Size::N, Size::M]),
+            Trait::TVsc => ("TVsc", &[Size::N, Size::M, Size::P]),
+            Trait::Ctc => ("Ctc", &[Size::N, Size::M, Size::P]),
+        }
+    }
+
     /// Every trait, in the order their impls are emitted.
     pub const ALL: [Trait; 5] = [
         Trait::Plant,
@@ -252,6 +273,17 @@ pub enum Gains {
     TVsc,
     /// `vsc::CtcGains<R, M, P>`
     Ctc,
+}
+
+impl Gains {
+    /// The gains type of `vsc` and its sizes after the scalar: `("TVscGains", [M, P])`.
+    pub fn path(self) -> (&'static str, &'static [Size]) {
+        match self {
+            Gains::NsVsc => ("NsVscGains", &[Size::N]),
+            Gains::TVsc => ("TVscGains", &[Size::M, Size::P]),
+            Gains::Ctc => ("CtcGains", &[Size::M, Size::P]),
+        }
+    }
 }
 
 /// A size, in terms of the plant's dimensions.

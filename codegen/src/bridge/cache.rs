@@ -23,6 +23,16 @@ pub fn key(request: &str) -> String {
         .collect()
 }
 
+/// A temporary file name in `dir` that no other write, in this process or another,
+/// uses at the same time: the process id and a per-process counter. (The process id
+/// alone is shared by the threads of one test binary that derive in parallel: one
+/// could rename a file another is still writing.)
+pub fn temporary_path(dir: &Path, stem: &str) -> std::path::PathBuf {
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    dir.join(format!("{stem}.{}.{n}.tmp", std::process::id()))
+}
+
 /// The cached response for `key`, if there is one.
 pub fn load(cache_dir: &Path, key: &str) -> Option<String> {
     fs::read_to_string(cache_dir.join("derivations").join(format!("{key}.json"))).ok()
@@ -39,7 +49,7 @@ pub fn store(cache_dir: &Path, key: &str, response: &str) -> Result<(), BridgeEr
         }
     };
     fs::create_dir_all(&dir).map_err(io(format!("create {}", dir.display())))?;
-    let temporary = dir.join(format!("{key}.{}.tmp", std::process::id()));
+    let temporary = temporary_path(&dir, key);
     fs::write(&temporary, response).map_err(io(format!("write {}", temporary.display())))?;
     let target = dir.join(format!("{key}.json"));
     fs::rename(&temporary, &target).map_err(io(format!("write {}", target.display())))

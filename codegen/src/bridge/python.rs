@@ -96,7 +96,7 @@ fn write_script(cache_dir: &Path) -> Result<PathBuf, BridgeError> {
         }
     };
     fs::create_dir_all(&dir).map_err(io(format!("create {}", dir.display())))?;
-    let temporary = dir.join(format!("vsc_bridge.{}.tmp", std::process::id()));
+    let temporary = cache::temporary_path(&dir, "vsc_bridge");
     fs::write(&temporary, SCRIPT).map_err(io(format!("write {}", temporary.display())))?;
     fs::rename(&temporary, &path).map_err(io(format!("write {}", path.display())))?;
     Ok(path)

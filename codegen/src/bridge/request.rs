@@ -6,7 +6,7 @@ use crate::items::Item;
 use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
 
 /// Protocol version, bumped on any incompatible change of docs/BRIDGE.md.
-const PROTOCOL: u32 = 1;
+const PROTOCOL: u32 = 2;
 
 /// The JSON request for deriving `items` of `spec`. Its text is also the cache key's
 /// main ingredient, so it is serialized deterministically (serde_json's maps are
@@ -25,13 +25,34 @@ pub fn request(spec: &PlantSpec, items: &[&Item]) -> Value {
         "bias": entries(&spec.bias.value),
         "constraint": entries(&spec.constraint.value),
         "tangent": spec.tangent.as_ref().map(|t| entries(&t.value)),
-        "functions": items.iter()
-            .map(|item| json!({
-                "name": item.name,
-                "inputs": item.inputs.iter().map(|i| i.group()).collect::<Vec<_>>(),
-            }))
-            .collect::<Vec<_>>(),
+        "functions": items.iter().map(|item| function(spec, item)).collect::<Vec<_>>(),
     })
+}
+
+/// One requested function, from its catalogue row: its name, and its inputs and
+/// outputs with their shapes, which the bridge builds its symbols from and checks its
+/// results against (docs/BRIDGE.md).
+fn function(spec: &PlantSpec, item: &Item) -> Value {
+    let inputs: Vec<Value> = item
+        .inputs
+        .iter()
+        .map(|input| {
+            let (rows, cols) = input.dimensions(spec);
+            json!({"group": input.group(), "rows": rows, "cols": cols})
+        })
+        .collect();
+    let outputs: Vec<Value> = item
+        .outputs
+        .iter()
+        .map(|output| {
+            json!({
+                "name": output.name,
+                "rows": output.rows.of(spec),
+                "cols": output.cols.map_or(1, |cols| cols.of(spec)),
+            })
+        })
+        .collect();
+    json!({"name": item.name, "inputs": inputs, "outputs": outputs})
 }
 
 fn expr(e: &Expr) -> Value {
