@@ -4,7 +4,7 @@
 //! `y.atan2(x)`, or a free function, `atan2(y, x)`) with its arity and lists it in
 //! its messages; the request asks the bridge for `casadi.<casadi>`; the tape decoder
 //! maps CasADi's instruction `op` back to the row; the emitter writes
-//! `a.<name>(b, ...)`, which [`vsc_runtime::Real`] (the generated code's scalar) and
+//! `a.<name>(b, ...)`, which `vsc_runtime::Real` (the generated code's scalar) and
 //! `vsc_runtime::ModelScalar` (the declared expressions, on `f32`, `f64` and the
 //! reference's dual numbers) both implement under the same name. Adding a function is
 //! one row here and its method in `Real` and `ModelScalar`.

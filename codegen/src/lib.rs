@@ -1,12 +1,12 @@
 //! The vsc pipeline: a `plant!` declaration becomes a [`PlantSpec`], is checked
-//! ([`check`]), sent to CasADi through the bridge (docs/BRIDGE.md), comes back as
+//! ([`check`](fn@check)), sent to CasADi through the bridge (docs/BRIDGE.md), comes back as
 //! instruction tapes decoded into [`Program`]s, and is emitted as straight-line Rust
-//! ([`emit`]).
+//! ([`emit`](fn@emit)).
 //!
 //! `vsc-derive` is a thin wrapper around [`expand`]; a build script or a command-line
-//! tool can drive the same pipeline with [`parse`], [`generate`] (or [`expand_spec`],
+//! tool can drive the same pipeline with [`parse`](fn@parse), [`generate`] (or [`expand_spec`],
 //! which also emits the struct after an error) and [`Settings`]. [`derive`](fn@derive) and
-//! [`emit`] are the two halves of [`generate`], for tools that report on the derived
+//! [`emit`](fn@emit) are the two halves of [`generate`], for tools that report on the derived
 //! programs (`vsc-expand --stats`, the scaling study). The declaration's syntax tree is
 //! [`spec`]; everything else is internal.
 #![deny(missing_docs)]

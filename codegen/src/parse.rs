@@ -1,7 +1,7 @@
 //! Parsing a `plant!` declaration into a [`PlantSpec`].
 //!
 //! Parsing checks syntax only (which fields exist, which expression forms are
-//! allowed); sizes and names are checked afterwards by [`crate::check`].
+//! allowed); sizes and names are checked afterwards by [`crate::check`](mod@crate::check).
 
 use proc_macro2::{Ident, TokenStream};
 use quote::ToTokens;

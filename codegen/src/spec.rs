@@ -1,7 +1,7 @@
 //! The plant specification: what a `plant!` declaration says, with the spans of the
 //! source it came from.
 //!
-//! The same type is produced by the macro's parser ([`crate::parse`]) and by
+//! The same type is produced by the macro's parser ([`crate::parse`](fn@crate::parse)) and by
 //! programmatic builders, and drives the whole pipeline.
 
 use proc_macro2::{Ident, Span, TokenStream};

@@ -43,7 +43,7 @@ pub enum Op {
     Powi(i32),
     /// a^b
     Powf,
-    /// A function of the declaration language ([`functions`](crate::functions)):
+    /// A function of the declaration language ([`crate::functions`]):
     /// `sin a`, `atan2(a, b)`, ...
     Call(&'static Function),
     /// sign a (0 at 0)

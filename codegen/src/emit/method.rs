@@ -1,0 +1,273 @@
+//! One generated trait method: its arguments, the bindings of the inputs it reads, one
+//! `let` per statement of CasADi's program, and the outputs assembled column by column.
+
+use std::collections::BTreeSet;
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use super::constants::Constants;
+use super::{count, size, tuple, vsc_path};
+use crate::items::{Argument, Input, Item, Shape};
+use crate::spec::PlantSpec;
+use crate::tape::{Op, Operand, Program};
+
+/// One trait method: bindings of the inputs it uses, one `let` per statement, and
+/// the outputs assembled column by column.
+pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
+    let name = format_ident!("{}", item.name);
+    let doc = format!(" {}", item.doc);
+    let operations = format!(
+        " Straight-line code derived by CasADi: {} operations.",
+        program.statements.len()
+    );
+    let arguments = arguments(spec, item);
+    let returns = item.outputs.iter().map(|output| {
+        let rows = count(size(spec, output.rows));
+        match output.cols {
+            None => quote!(::vsc::__private::SVector<R, #rows>),
+            Some(cols) => {
+                let cols = count(size(spec, cols));
+                quote!(::vsc::__private::SMatrix<R, #rows, #cols>)
+            }
+        }
+    });
+    let returns = tuple(returns.collect());
+    let bindings = bindings(spec, item, program);
+    let constants = Constants::of(spec, program);
+    let constant_bindings = constants.bindings();
+    let statements = program.statements.iter().enumerate().map(|(k, statement)| {
+        let temp = temp(k);
+        let args: Vec<TokenStream> = statement
+            .args
+            .iter()
+            .map(|a| operand(spec, item, &constants, a))
+            .collect();
+        let value = op(statement.op, &args, &constants);
+        quote!(let #temp = #value;)
+    });
+    let results = program.outputs.iter().map(|output| {
+        let (rows, cols) = (output.rows, output.cols);
+        let columns = (0..cols).map(|c| {
+            let column = (0..rows).map(|r| match output.entries.get(c * rows + r).copied().flatten() {
+                Some(a) => operand(spec, item, &constants, &a),
+                None => constants.value(0.0),
+            });
+            quote!([#(#column),*])
+        });
+        quote!(::vsc::__private::SMatrix::from_array_storage(::vsc::__private::ArrayStorage([#(#columns),*])))
+    });
+    let result = tuple(results.collect());
+    quote! {
+        #[doc = #doc]
+        #[doc = ""]
+        #[doc = #operations]
+        #[inline]
+        fn #name(&self, #(#arguments),*) -> #returns {
+            #bindings
+            #constant_bindings
+            #(#statements)*
+            #result
+        }
+    }
+}
+
+pub(super) fn temp(k: usize) -> Ident {
+    format_ident!("w{}", k)
+}
+
+/// The local name of entry `index` (in CasADi's column-major nonzero order) of the
+/// item's input number `input`.
+pub(super) fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usize) -> Ident {
+    let Some(&group) = item.inputs.get(input) else {
+        unreachable!(
+            "`programs` checked that the tape's inputs are the item's, and the tape decoder that every read is within them"
+        );
+    };
+    match (group, group.local_prefix(), group.shape()) {
+        (Input::Q, ..) => spec.coordinates.value[index].clone(),
+        (Input::Qd, ..) => spec.velocities.value[index].clone(),
+        (Input::P, ..) => spec.parameters.value[index].name.clone(),
+        (_, Some(prefix), Shape::Scalar) => format_ident!("{}", prefix),
+        (_, Some(prefix), Shape::Matrix(rows, _)) => {
+            let rows = size(spec, rows).max(1);
+            format_ident!("{}_{}_{}", prefix, index % rows + 1, index / rows + 1)
+        }
+        (_, Some(prefix), _) => format_ident!("{}_{}", prefix, index + 1),
+        (group, None, _) => unreachable!("only q, q' and p have no local prefix, not {group:?}"),
+    }
+}
+
+/// The method's arguments after `&self`, in [`Argument`] order.
+fn arguments(spec: &PlantSpec, item: &Item) -> Vec<TokenStream> {
+    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+    let mut needed: Vec<Argument> = item.inputs.iter().map(|i| i.argument()).collect();
+    needed.sort();
+    needed.dedup();
+    let reference_size = if item.inputs.contains(&Input::QDesired) {
+        n.clone()
+    } else {
+        p.clone()
+    };
+    needed
+        .into_iter()
+        .filter_map(|argument| match argument {
+            Argument::Q => Some(quote!(q: &::vsc::__private::SVector<R, #n>)),
+            Argument::Qd => Some(quote!(qd: &::vsc::__private::SVector<R, #n>)),
+            Argument::U => Some(quote!(u: &::vsc::__private::SVector<R, #n>)),
+            Argument::Lambda => Some(quote!(lambda: &::vsc::__private::SVector<R, #m>)),
+            Argument::Reference => {
+                Some(quote!(reference: &::vsc::ReferenceSample<R, #reference_size, #m>))
+            }
+            Argument::Integral => Some(quote!(integral: &::vsc::__private::SVector<R, #p>)),
+            Argument::Gains => item.gains.map(|gains| {
+                let path = vsc_path(spec, gains.path());
+                quote!(gains: &#path)
+            }),
+            Argument::SelfParameters => None,
+        })
+        .collect()
+}
+
+/// Where the method reads input group `group` from.
+fn access(group: Input) -> TokenStream {
+    match group {
+        Input::Q => quote!(q.data.0),
+        Input::Qd => quote!(qd.data.0),
+        Input::U => quote!(u.data.0),
+        Input::P => quote!(*self),
+        Input::Lambda => quote!(lambda.data.0),
+        Input::QDesired | Input::X2Desired => quote!(reference.position.data.0),
+        Input::DqDesired | Input::Dx2Desired => quote!(reference.velocity.data.0),
+        Input::DdqDesired | Input::Ddx2Desired => quote!(reference.acceleration.data.0),
+        Input::LambdaDesired => quote!(reference.force.data.0),
+        Input::Integral => quote!(integral.data.0),
+        Input::JointSlope | Input::Slope => quote!(gains.c.data.0),
+        Input::Epsilon1 => quote!(gains.epsilon1),
+        Input::Epsilon2 => quote!(gains.epsilon2),
+        Input::MHat => quote!(gains.m_hat.data.0),
+        Input::NHat => quote!(gains.n_hat.data.0),
+        Input::HHat => quote!(gains.h_hat.data.0),
+        Input::WHat => quote!(gains.w_hat.data.0),
+        Input::Gf => quote!(gains.g_f.data.0),
+        Input::Gv => quote!(gains.g_v.data.0),
+        Input::Gd => quote!(gains.g_d.data.0),
+        Input::Surface => quote!(gains.surface.weight::<R>()),
+    }
+}
+
+fn operand(spec: &PlantSpec, item: &Item, constants: &Constants, operand: &Operand) -> TokenStream {
+    match *operand {
+        Operand::Input { input, index } => {
+            let name = input_name(spec, item, input, index);
+            quote!(#name)
+        }
+        Operand::Constant(value) => constants.value(value),
+        Operand::Temp(k) => {
+            let temp = temp(k);
+            quote!(#temp)
+        }
+    }
+}
+
+fn op(op: Op, args: &[TokenStream], constants: &Constants) -> TokenStream {
+    let a = &args[0];
+    let b = args.get(1);
+    match op {
+        Op::Add => quote!(#a + #b),
+        Op::Sub => quote!(#a - #b),
+        Op::Mul => quote!(#a * #b),
+        Op::Div => quote!(#a / #b),
+        Op::Neg => quote!(-#a),
+        Op::Square => quote!(#a * #a),
+        Op::Twice => quote!(#a + #a),
+        Op::Reciprocal => {
+            let one = constants.value(1.0);
+            quote!(#one / #a)
+        }
+        Op::Powi(n) => {
+            let n = Literal::i32_unsuffixed(n);
+            quote!(#a.powi(#n))
+        }
+        Op::Powf => quote!(#a.powf(#b)),
+        Op::Call(function) => {
+            let method = format_ident!("{}", function.name);
+            let rest = &args[1..];
+            quote!(#a.#method(#(#rest),*))
+        }
+        Op::Sign => quote!(#a.sign()),
+        Op::Copysign => quote!(#a.copysign(#b)),
+        Op::Min => quote!(#a.min(#b)),
+        Op::Max => quote!(#a.max(#b)),
+    }
+}
+
+/// Binds the inputs the program reads; unused entries are `_`. The law inputs, whose
+/// local names are reserved (`lambda_1`, ...), get one `let` each; the declared names
+/// (coordinates, velocities, parameters) come last in one `let`, so that a declared
+/// name equal to an argument (`q`, `gains`, ...) cannot shadow it before it is read.
+fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
+    let mut used = BTreeSet::new();
+    let operands = program.statements.iter().flat_map(|s| s.args.iter()).chain(
+        program
+            .outputs
+            .iter()
+            .flat_map(|o| o.entries.iter().flatten()),
+    );
+    for operand in operands {
+        if let Operand::Input { input, index } = operand {
+            used.insert((*input, *index));
+        }
+    }
+    let mut patterns = Vec::new();
+    let mut values = Vec::new();
+    let mut reserved = Vec::new();
+    for (position, &group) in item.inputs.iter().enumerate() {
+        let (rows, cols) = match group.shape() {
+            Shape::Parameters => (spec.parameters.value.len(), 1),
+            Shape::Scalar => (1, 1),
+            Shape::Vector(rows) => (size(spec, rows), 1),
+            Shape::Matrix(rows, cols) => (size(spec, rows), size(spec, cols)),
+        };
+        let names: Vec<Option<Ident>> = (0..rows * cols)
+            .map(|index| {
+                used.contains(&(position, index))
+                    .then(|| input_name(spec, item, position, index))
+            })
+            .collect();
+        if names.iter().all(Option::is_none) {
+            continue;
+        }
+        let entry = |name: &Option<Ident>| match name {
+            Some(name) => quote!(#name),
+            None => quote!(_),
+        };
+        patterns.push(match group.shape() {
+            Shape::Parameters => {
+                let fields = names.iter().flatten();
+                quote!(Self { #(#fields,)* .. })
+            }
+            Shape::Scalar => entry(&names[0]),
+            Shape::Vector(_) | Shape::Matrix(..) => {
+                let columns = names.chunks(rows.max(1)).map(|column| {
+                    let entries = column.iter().map(entry);
+                    quote!([#(#entries),*])
+                });
+                quote!([#(#columns),*])
+            }
+        });
+        values.push(access(group));
+        if group.local_prefix().is_some() {
+            let (pattern, value) = (patterns.pop(), values.pop());
+            reserved.push(quote!(let #pattern = #value;));
+        }
+    }
+    let declared = (!patterns.is_empty()).then(|| {
+        let (pattern, value) = (tuple(patterns), tuple(values));
+        quote!(let #pattern = #value;)
+    });
+    quote! {
+        #(#reserved)*
+        #declared
+    }
+}

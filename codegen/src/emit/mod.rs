@@ -1,0 +1,110 @@
+//! The Rust emitter: the generated struct, its [`Plant`]/[`TransformedPlant`] methods
+//! as straight-line code from CasADi's tapes, and the raw model for the reference.
+//!
+//! Everything emitted names `::core` and `::vsc` paths only. Temporaries are `w0, w1,
+//! ...` in order and the control input's entries `u1, u2, ...`; user names of those
+//! forms are rejected by [`crate::check`](fn@crate::check).
+//!
+//! One module per thing emitted: `definition` (the struct, `Default`,
+//! `Parameters`), `method` (a trait method from a program), `constants` (literals and
+//! the constants a method binds once), `raw` (the declared expressions for the
+//! reference); this module assembles them.
+//!
+//! [`Plant`]: https://docs.rs/vsc/latest/vsc/trait.Plant.html
+//! [`TransformedPlant`]: https://docs.rs/vsc/latest/vsc/trait.TransformedPlant.html
+
+mod constants;
+mod definition;
+mod method;
+mod raw;
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+pub use definition::definition;
+use definition::parameters_impl;
+use raw::{raw_model, raw_vector};
+
+use crate::items::{Item, Size, Trait};
+use crate::spec::PlantSpec;
+use crate::tape::Program;
+
+/// The generated struct, `Default`, `Parameters`, every trait impl and the raw model.
+pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
+    let definition = definition(spec);
+    let parameters = parameters_impl(spec);
+    let impls = Trait::ALL.into_iter().filter_map(|belongs_to| {
+        let methods: Vec<TokenStream> = programs
+            .iter()
+            .filter(|(item, _)| item.belongs_to == belongs_to)
+            .map(|(item, program)| method::method(spec, item, program))
+            .collect();
+        (!methods.is_empty()).then(|| trait_impl(spec, belongs_to, &methods))
+    });
+    let raw = raw_model(spec);
+    let raw_tangent = spec.tangent.as_ref().map(|tangent| {
+        let name = &spec.name;
+        let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+        let body = raw_vector(spec, &tangent.value, false);
+        quote! {
+            #[automatically_derived]
+            impl<R: ::vsc::Real> ::vsc::RawTangent<#n, #m, #p> for #name<R> {
+                #[inline]
+                fn raw_tangent<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [S; #p] {
+                    #body
+                }
+            }
+        }
+    });
+    quote! {
+        #definition
+        #parameters
+        #(#impls)*
+        #raw
+        #raw_tangent
+    }
+}
+
+/// `::vsc::<name><R, sizes...>` for a catalogue path (a trait or a gains type).
+pub(super) fn vsc_path(spec: &PlantSpec, (name, sizes): (&str, &[Size])) -> TokenStream {
+    let name = format_ident!("{name}");
+    let sizes = sizes.iter().map(|s| count(s.of(spec)));
+    quote!(::vsc::#name<R, #(#sizes),*>)
+}
+
+/// `impl<R: Real> Trait<R, ...> for Name<R> { methods }`.
+fn trait_impl(spec: &PlantSpec, belongs_to: Trait, methods: &[TokenStream]) -> TokenStream {
+    let name = &spec.name;
+    let path = vsc_path(spec, belongs_to.path());
+    quote! {
+        #[automatically_derived]
+        impl<R: ::vsc::Real> #path for #name<R> {
+            #(#methods)*
+        }
+    }
+}
+
+pub(super) fn size(spec: &PlantSpec, size: Size) -> usize {
+    size.of(spec)
+}
+
+/// A size as an unsuffixed literal (`2`, not `2usize`).
+pub(super) fn count(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}
+
+pub(super) fn tuple(mut parts: Vec<TokenStream>) -> TokenStream {
+    if parts.len() == 1 {
+        parts.remove(0)
+    } else {
+        quote!((#(#parts),*))
+    }
+}
+
+/// The length of the formatted source of one generated method, for size reports.
+pub fn method_source_len(spec: &PlantSpec, item: &Item, program: &Program) -> usize {
+    let method = method::method(spec, item, program);
+    syn::parse2::<syn::File>(quote!(impl X { #method }))
+        .map(|file| prettyplease::unparse(&file).len())
+        .unwrap_or(0)
+}
