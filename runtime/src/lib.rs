@@ -5,6 +5,11 @@
 //! ([`Plant`], [`TransformedPlant`]) and the user's raw model expressions
 //! ([`RawModel`], [`RawTangent`]) that the numeric reference (feature `reference`)
 //! differentiates independently of CasADi.
+//!
+//! Generic parameters mean the same everywhere: `R` the scalar ([`Real`]), `Pl` a plant
+//! type, and the sizes `N` coordinates, `M` constraints, `P = N − M` free coordinates,
+//! `K` parameters ([`Parameters`], `bounds`) and `L` the length of a reference
+//! ([`ReferenceSample`], [`Trajectory`]: `N` for joint references, `P` for free ones).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 

@@ -104,17 +104,17 @@ pub const PINV_RELATIVE_TOLERANCE: f64 = 1e-10;
 /// factorise is singular: `M` (any quantity needing `M⁻¹`), `A = J M⁻¹ Jᵀ` (`λ`, `K`,
 /// `K⁺`, `H`), `D = ∂X/∂q` (`T`, `M̄`, `F̄`); and [`Plant::projector_pinv`] panics when
 /// the numerical rank of `K` is not `n − m` (see [`PINV_RELATIVE_TOLERANCE`]).
-pub struct Reference<'a, P: ?Sized>(pub &'a P);
+pub struct Reference<'a, Pl: ?Sized>(pub &'a Pl);
 
-impl<P: ?Sized> Clone for Reference<'_, P> {
+impl<Pl: ?Sized> Clone for Reference<'_, Pl> {
     fn clone(&self) -> Self {
         *self
     }
 }
 
-impl<P: ?Sized> Copy for Reference<'_, P> {}
+impl<Pl: ?Sized> Copy for Reference<'_, Pl> {}
 
-impl<P: ?Sized + fmt::Debug> fmt::Debug for Reference<'_, P> {
+impl<Pl: ?Sized + fmt::Debug> fmt::Debug for Reference<'_, Pl> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_tuple("Reference").field(&self.0).finish()
     }
@@ -179,7 +179,7 @@ struct Projection<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> Projection<N, M> {
-    fn new<P: RawModel<N, M> + ?Sized>(plant: Reference<'_, P>, q: &SVector<f64, N>) -> Self {
+    fn new<Pl: RawModel<N, M> + ?Sized>(plant: Reference<'_, Pl>, q: &SVector<f64, N>) -> Self {
         let inertia = plant.inertia(q);
         let jacobian = plant.jacobian(q);
         let jacobian_minv = solve(&inertia.transpose(), &jacobian.transpose(), "M(q)").transpose();
@@ -202,9 +202,9 @@ impl<const N: usize, const M: usize> Projection<N, M> {
     }
 }
 
-impl<P, const N: usize, const M: usize> Plant<f64, N, M> for Reference<'_, P>
+impl<Pl, const N: usize, const M: usize> Plant<f64, N, M> for Reference<'_, Pl>
 where
-    P: RawModel<N, M> + ?Sized,
+    Pl: RawModel<N, M> + ?Sized,
 {
     /// The declared `M(q)`, eq. (1), evaluated on `f64`.
     fn inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -292,14 +292,14 @@ where
     }
 }
 
-impl<P: ?Sized> Reference<'_, P> {
+impl<Pl: ?Sized> Reference<'_, Pl> {
     /// `X(q) = [φ(q); X2(q)]` of eq. (8)-(10), on any scalar.
-    fn coordinates<S, const N: usize, const M: usize, const P_: usize>(&self, q: [S; N]) -> [S; N]
+    fn coordinates<S, const N: usize, const M: usize, const P: usize>(&self, q: [S; N]) -> [S; N]
     where
         S: crate::ModelScalar,
-        P: RawTangent<N, M, P_>,
+        Pl: RawTangent<N, M, P>,
     {
-        let () = <Self as TransformedPlant<f64, N, M, P_>>::SIZES_AGREE;
+        let () = <Self as TransformedPlant<f64, N, M, P>>::SIZES_AGREE;
         let phi = self.0.raw_constraint(q);
         let x2 = self.0.raw_tangent(q);
         core::array::from_fn(|i| if i < M { phi[i] } else { x2[i - M] })
@@ -307,24 +307,23 @@ impl<P: ?Sized> Reference<'_, P> {
 
     /// `T'x' = −T · d²/dt² X(q + t q')` at `t = 0` (from `T D = I`), the velocity term
     /// of eq. (12).
-    fn transform_dot_xdot<const N: usize, const M: usize, const P_: usize>(
+    fn transform_dot_xdot<const N: usize, const M: usize, const P: usize>(
         &self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> SVector<f64, N>
     where
-        P: RawTangent<N, M, P_>,
+        Pl: RawTangent<N, M, P>,
     {
-        let curvature =
-            second_directional_derivative(|x| self.coordinates::<_, N, M, P_>(x), q, qd);
-        -(<Self as TransformedPlant<f64, N, M, P_>>::transform(self, q) * curvature)
+        let curvature = second_directional_derivative(|x| self.coordinates::<_, N, M, P>(x), q, qd);
+        -(<Self as TransformedPlant<f64, N, M, P>>::transform(self, q) * curvature)
     }
 }
 
-impl<P, const N: usize, const M: usize, const P_: usize> TransformedPlant<f64, N, M, P_>
-    for Reference<'_, P>
+impl<Pl, const N: usize, const M: usize, const P: usize> TransformedPlant<f64, N, M, P>
+    for Reference<'_, Pl>
 where
-    P: RawTangent<N, M, P_> + ?Sized,
+    Pl: RawTangent<N, M, P> + ?Sized,
 {
     /// `x2 = X2(q)` and `x2' = (∂X2/∂q) q'` (eq. 8-10), the Jacobian of the declared
     /// `X2` by forward-mode automatic differentiation.
@@ -332,8 +331,8 @@ where
         &self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
-    ) -> (SVector<f64, P_>, SVector<f64, P_>) {
-        let () = <Self as TransformedPlant<f64, N, M, P_>>::SIZES_AGREE;
+    ) -> (SVector<f64, P>, SVector<f64, P>) {
+        let () = <Self as TransformedPlant<f64, N, M, P>>::SIZES_AGREE;
         let (x2, d2) = value_and_jacobian(|x| self.0.raw_tangent(x), q);
         (x2, d2 * qd)
     }
@@ -345,7 +344,7 @@ where
     ///
     /// If `D` is singular (the declared `X2` is not a chart at `q`).
     fn transform(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let d = value_and_jacobian(|x| self.coordinates::<_, N, M, P_>(x), q).1;
+        let d = value_and_jacobian(|x| self.coordinates::<_, N, M, P>(x), q).1;
         solve(&d, &SMatrix::identity(), "D = ∂X/∂q")
     }
 
@@ -367,7 +366,7 @@ where
     /// If `D = ∂X/∂q` is singular.
     fn transformed_bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         let t = self.transform(q);
-        let tdot_xdot = self.transform_dot_xdot::<N, M, P_>(q, qd);
+        let tdot_xdot = self.transform_dot_xdot::<N, M, P>(q, qd);
         t.transpose() * (self.bias(q, qd) + self.inertia(q) * tdot_xdot)
     }
 }

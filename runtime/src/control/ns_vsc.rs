@@ -44,16 +44,16 @@ pub trait NsVsc<R: Real, const N: usize, const M: usize>: Plant<R, N, M> {
 
 /// A Theorem 1 controller: the nominal plant and the gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NsVscController<P, R: Real, const N: usize> {
+pub struct NsVscController<Pl, R: Real, const N: usize> {
     /// The nominal model (its parameters are the controller's estimates).
-    pub plant: P,
+    pub plant: Pl,
     /// Gains and switching bounds.
     pub gains: NsVscGains<R, N>,
 }
 
-impl<P, R: Real, const N: usize> NsVscController<P, R, N> {
+impl<Pl, R: Real, const N: usize> NsVscController<Pl, R, N> {
     /// A controller of `plant` with `gains`.
-    pub const fn new(plant: P, gains: NsVscGains<R, N>) -> Self {
+    pub const fn new(plant: Pl, gains: NsVscGains<R, N>) -> Self {
         Self { plant, gains }
     }
 
@@ -66,7 +66,7 @@ impl<P, R: Real, const N: usize> NsVscController<P, R, N> {
         reference: &ReferenceSample<R, N, M>,
     ) -> SVector<R, N>
     where
-        P: NsVsc<R, N, M>,
+        Pl: NsVsc<R, N, M>,
     {
         self.plant.ns_vsc(q, qd, reference, &self.gains)
     }

@@ -4,32 +4,32 @@ use nalgebra::SVector;
 
 use crate::Real;
 
-/// The reference at one instant: desired position, velocity and acceleration of `K`
+/// The reference at one instant: desired position, velocity and acceleration of `L`
 /// coordinates (the joints q for [`NsVsc`](super::NsVsc), the free coordinates x2 for
 /// [`TVsc`](super::TVsc) and [`Ctc`](super::Ctc)) and the desired contact force λ_d
 /// of the `M` constraints.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReferenceSample<R: Real, const K: usize, const M: usize> {
+pub struct ReferenceSample<R: Real, const L: usize, const M: usize> {
     /// Desired position (q_d or x2d).
-    pub position: SVector<R, K>,
+    pub position: SVector<R, L>,
     /// Desired velocity.
-    pub velocity: SVector<R, K>,
+    pub velocity: SVector<R, L>,
     /// Desired acceleration.
-    pub acceleration: SVector<R, K>,
+    pub acceleration: SVector<R, L>,
     /// Desired contact force λ_d.
     pub force: SVector<R, M>,
 }
 
 /// A reference trajectory: the sample at time `t`.
-pub trait Trajectory<R: Real, const K: usize, const M: usize> {
+pub trait Trajectory<R: Real, const L: usize, const M: usize> {
     /// The reference at time `t`.
-    fn sample(&self, t: R) -> ReferenceSample<R, K, M>;
+    fn sample(&self, t: R) -> ReferenceSample<R, L, M>;
 }
 
 /// The paper's Example trajectory: q2d = t/2 − 1, q1d = q2d², λ_d = 3.
 ///
-/// It is both a joint trajectory (`K = 2`: q_d = (q2d², q2d)) and a trajectory of the
-/// free coordinate x2 = q2 (`K = 1`).
+/// It is both a joint trajectory (`L = 2`: q_d = (q2d², q2d)) and a trajectory of the
+/// free coordinate x2 = q2 (`L = 1`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PaperTrajectory;
 

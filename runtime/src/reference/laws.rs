@@ -38,22 +38,22 @@ fn e1<const N: usize, const M: usize>() -> SMatrix<f64, M, N> {
 }
 
 /// `E2 = [0 I_(n−m)]` ((n − m) x n), which selects the free coordinates `x2` of `x`.
-fn e2<const N: usize, const M: usize, const K: usize>() -> SMatrix<f64, K, N> {
+fn e2<const N: usize, const M: usize, const P: usize>() -> SMatrix<f64, P, N> {
     SMatrix::from_fn(|i, j| if j == M + i { 1.0 } else { 0.0 })
 }
 
-impl<P: ?Sized> Reference<'_, P> {
+impl<Pl: ?Sized> Reference<'_, Pl> {
     /// `D = ∂X/∂q` with `X = [φ; X2]` (eq. 8-11), by forward-mode automatic
     /// differentiation of the declared expressions: the matrix whose LU inverse is
     /// [`TransformedPlant::transform`], `T = D⁻¹`.
-    fn chart_jacobian<const N: usize, const M: usize, const K: usize>(
+    fn chart_jacobian<const N: usize, const M: usize, const P: usize>(
         &self,
         q: &SVector<f64, N>,
     ) -> SMatrix<f64, N, N>
     where
-        P: RawTangent<N, M, K>,
+        Pl: RawTangent<N, M, P>,
     {
-        value_and_jacobian(|x| self.coordinates::<_, N, M, K>(x), q).1
+        value_and_jacobian(|x| self.coordinates::<_, N, M, P>(x), q).1
     }
 
     /// `u = Dᵀ (Tᵀ u)` for the common form of eq. (35) and eq. (59),
@@ -64,44 +64,44 @@ impl<P: ?Sized> Reference<'_, P> {
     /// # Panics
     ///
     /// If `D = ∂X/∂q` is singular.
-    fn transformed_law<const N: usize, const M: usize, const K: usize>(
+    fn transformed_law<const N: usize, const M: usize, const P: usize>(
         &self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         lambda: &SVector<f64, M>,
         lambda_d: &SVector<f64, M>,
         g_f: &SMatrix<f64, M, M>,
-        a: &SVector<f64, K>,
+        a: &SVector<f64, P>,
     ) -> SVector<f64, N>
     where
-        P: RawTangent<N, M, K>,
+        Pl: RawTangent<N, M, P>,
     {
-        let (e1, e2) = (e1::<N, M>(), e2::<N, M, K>());
+        let (e1, e2) = (e1::<N, M>(), e2::<N, M, P>());
         let t_u = e1.transpose() * g_f * (lambda - lambda_d) - e1.transpose() * lambda_d
             + self.transformed_bias(q, qd)
             + self.transformed_inertia(q) * e2.transpose() * a;
-        self.chart_jacobian::<N, M, K>(q).transpose() * t_u
+        self.chart_jacobian::<N, M, P>(q).transpose() * t_u
     }
 
     /// `B = ∂u/∂λ = Dᵀ E1ᵀ G_f` of eq. (35) and eq. (59).
-    fn transformed_force_sensitivity<const N: usize, const M: usize, const K: usize>(
+    fn transformed_force_sensitivity<const N: usize, const M: usize, const P: usize>(
         &self,
         q: &SVector<f64, N>,
         g_f: &SMatrix<f64, M, M>,
     ) -> SMatrix<f64, N, M>
     where
-        P: RawTangent<N, M, K>,
+        Pl: RawTangent<N, M, P>,
     {
-        self.chart_jacobian::<N, M, K>(q).transpose() * e1::<N, M>().transpose() * g_f
+        self.chart_jacobian::<N, M, P>(q).transpose() * e1::<N, M>().transpose() * g_f
     }
 }
 
 /// Theorem 1 on the reference: eq. (27) for `R` and eq. (32) for `u = K⁺ R`, with
 /// `M⁰ = M(q)` and `H⁰ = H(q, q')` of the wrapped (nominal) model and `K⁺` the
 /// reference's SVD pseudo-inverse.
-impl<P, const N: usize, const M: usize> NsVsc<f64, N, M> for Reference<'_, P>
+impl<Pl, const N: usize, const M: usize> NsVsc<f64, N, M> for Reference<'_, Pl>
 where
-    P: RawModel<N, M> + ?Sized,
+    Pl: RawModel<N, M> + ?Sized,
 {
     /// `u = K⁺ R` (eq. 32), `R` of eq. (27) with `S = C e + e'`, `e = q − q_d`,
     /// `b = C e' − q_d''`, `ε_i = max(max(ε1, ε2 |e_i|), 1e-30)` (eq. 29) and
@@ -139,9 +139,9 @@ where
 
 /// Theorem 2 and Corollary 3 on the reference: eq. (35) with `u_N` of eq. (47)
 /// (integral surface, eq. 43) or eq. (66) (proportional surface, eq. 64).
-impl<P, const N: usize, const M: usize, const K: usize> TVsc<f64, N, M, K> for Reference<'_, P>
+impl<Pl, const N: usize, const M: usize, const P: usize> TVsc<f64, N, M, P> for Reference<'_, Pl>
 where
-    P: RawTangent<N, M, K> + ?Sized,
+    Pl: RawTangent<N, M, P> + ?Sized,
 {
     /// `u = Dᵀ (Tᵀ u)`, `Tᵀ u = E1ᵀ G_f (λ − λ_d) − E1ᵀ λ_d + F̄⁰ + M̄⁰ E2ᵀ u_N`
     /// (eq. 35), `u_N = x2d'' − k C e' − ι C² e − Ŵ ∘ sat(S/ε)` with `e = x2 − x2d`,
@@ -156,9 +156,9 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         lambda: &SVector<f64, M>,
-        reference: &ReferenceSample<f64, K, M>,
-        integral: &SVector<f64, K>,
-        gains: &TVscGains<f64, M, K>,
+        reference: &ReferenceSample<f64, P, M>,
+        integral: &SVector<f64, P>,
+        gains: &TVscGains<f64, M, P>,
     ) -> SVector<f64, N> {
         let iota: f64 = gains.surface.weight();
         let k = 1.0 + iota;
@@ -168,7 +168,7 @@ where
         let c = &gains.c;
         let c2 = c.component_mul(c);
         let s = e_dot + k * c.component_mul(&e) + iota * c2.component_mul(integral);
-        let switching = SVector::<f64, K>::from_fn(|i, _| {
+        let switching = SVector::<f64, P>::from_fn(|i, _| {
             gains.w_hat[i] * sat(s[i] / layer(gains.epsilon1, gains.epsilon2, e[i]))
         });
         let u_n = reference.acceleration
@@ -184,18 +184,18 @@ where
         q: &SVector<f64, N>,
         _qd: &SVector<f64, N>,
         _lambda: &SVector<f64, M>,
-        _reference: &ReferenceSample<f64, K, M>,
-        _integral: &SVector<f64, K>,
-        gains: &TVscGains<f64, M, K>,
+        _reference: &ReferenceSample<f64, P, M>,
+        _integral: &SVector<f64, P>,
+        gains: &TVscGains<f64, M, P>,
     ) -> SMatrix<f64, N, M> {
-        self.transformed_force_sensitivity::<N, M, K>(q, &gains.g_f)
+        self.transformed_force_sensitivity::<N, M, P>(q, &gains.g_f)
     }
 }
 
 /// McClamroch and Wang's computed torque controller on the reference, eq. (59).
-impl<P, const N: usize, const M: usize, const K: usize> Ctc<f64, N, M, K> for Reference<'_, P>
+impl<Pl, const N: usize, const M: usize, const P: usize> Ctc<f64, N, M, P> for Reference<'_, Pl>
 where
-    P: RawTangent<N, M, K> + ?Sized,
+    Pl: RawTangent<N, M, P> + ?Sized,
 {
     /// `u = Dᵀ (Tᵀ u)` with eq. (59),
     /// `Tᵀ u = M̄⁰ E2ᵀ [x2d'' + G_v ∘ (x2d' − x2') + G_d ∘ (x2d − x2)] − E1ᵀ λ_d + F̄⁰
@@ -209,8 +209,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         lambda: &SVector<f64, M>,
-        reference: &ReferenceSample<f64, K, M>,
-        gains: &CtcGains<f64, M, K>,
+        reference: &ReferenceSample<f64, P, M>,
+        gains: &CtcGains<f64, M, P>,
     ) -> SVector<f64, N> {
         let (x2, x2_dot) = self.chart(q, qd);
         let v = reference.acceleration
@@ -225,10 +225,10 @@ where
         q: &SVector<f64, N>,
         _qd: &SVector<f64, N>,
         _lambda: &SVector<f64, M>,
-        _reference: &ReferenceSample<f64, K, M>,
-        gains: &CtcGains<f64, M, K>,
+        _reference: &ReferenceSample<f64, P, M>,
+        gains: &CtcGains<f64, M, P>,
     ) -> SMatrix<f64, N, M> {
-        self.transformed_force_sensitivity::<N, M, K>(q, &gains.g_f)
+        self.transformed_force_sensitivity::<N, M, P>(q, &gains.g_f)
     }
 }
 

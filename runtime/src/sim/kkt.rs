@@ -40,8 +40,8 @@ pub struct Acceleration<const N: usize, const M: usize> {
 /// plant `M q'' + F = u + Jᵀ λ + F_eq` under `u = u0 + B λ` (B = 0 for a held u), with
 /// the constraint's second derivative under drift control. `None` if the system is
 /// singular or the result not finite.
-pub fn solve<P, const N: usize, const M: usize>(
-    plant: &P,
+pub fn solve<Pl, const N: usize, const M: usize>(
+    plant: &Pl,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     u0: &SVector<f64, N>,
@@ -50,7 +50,7 @@ pub fn solve<P, const N: usize, const M: usize>(
     drift: Baumgarte,
 ) -> Option<Acceleration<N, M>>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
 {
     let mass = plant.inertia(q);
     let jacobian = plant.jacobian(q);
@@ -109,8 +109,8 @@ impl Compliance {
 /// Solves `M q'' + F = u0 + B λ + Jᵀ λ + F_eq` with the contact force of the compliant
 /// contact, `λ = −k φ − c J q'`: a function of the state, so there is no algebraic
 /// loop. `None` if M is singular or the result not finite.
-pub fn solve_compliant<P, const N: usize, const M: usize>(
-    plant: &P,
+pub fn solve_compliant<Pl, const N: usize, const M: usize>(
+    plant: &Pl,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     u0: &SVector<f64, N>,
@@ -119,7 +119,7 @@ pub fn solve_compliant<P, const N: usize, const M: usize>(
     contact: Compliance,
 ) -> Option<Acceleration<N, M>>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
 {
     let jacobian = plant.jacobian(q);
     let lambda = -(plant.constraint(q) * contact.stiffness + jacobian * qd * contact.damping);

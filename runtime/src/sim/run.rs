@@ -223,15 +223,15 @@ impl std::error::Error for InvalidRun {}
 ///
 /// [`InvalidRun`] for an inconsistent initial state or options, or a law that cannot
 /// run at the sampling period; a divergence is not an error but part of the [`Run`].
-pub fn simulate<P, L, const N: usize, const M: usize>(
-    plant: &P,
+pub fn simulate<Pl, L, const N: usize, const M: usize>(
+    plant: &Pl,
     law: &L,
     q0: &SVector<f64, N>,
     qd0: &SVector<f64, N>,
     options: &Options<N>,
 ) -> Result<Run<N, M>, InvalidRun>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
     L: Law<N, M>,
 {
     let position = plant.constraint(q0).amax();
@@ -331,8 +331,8 @@ fn check_robot_options<const N: usize>(options: &Options<N>) -> Result<(), Inval
 }
 
 /// The true plant, the options, and the reason the integrator was stopped, if it was.
-struct Closed<'a, P, const N: usize, const M: usize> {
-    plant: &'a P,
+struct Closed<'a, Pl, const N: usize, const M: usize> {
+    plant: &'a Pl,
     options: &'a Options<N>,
     stopped: Option<Divergence>,
 }
@@ -459,9 +459,9 @@ fn saturate<const N: usize>(
     }
 }
 
-impl<P, const N: usize, const M: usize> Closed<'_, P, N, M>
+impl<Pl, const N: usize, const M: usize> Closed<'_, Pl, N, M>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
 {
     fn disturbance(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         self.options
@@ -743,15 +743,15 @@ struct Signals<const N: usize, const M: usize> {
 }
 
 /// The continuous closed loop as an ODE.
-struct ContinuousSystem<'s, 'a, P, L, const N: usize, const M: usize> {
-    closed: &'s mut Closed<'a, P, N, M>,
+struct ContinuousSystem<'s, 'a, Pl, L, const N: usize, const M: usize> {
+    closed: &'s mut Closed<'a, Pl, N, M>,
     law: &'s L,
 }
 
-impl<P, L, const N: usize, const M: usize> System<f64, State>
-    for ContinuousSystem<'_, '_, P, L, N, M>
+impl<Pl, L, const N: usize, const M: usize> System<f64, State>
+    for ContinuousSystem<'_, '_, Pl, L, N, M>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
     L: Law<N, M>,
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
@@ -775,14 +775,14 @@ where
 }
 
 /// The plant under a held input for one control period; its state is `[q; q'; ∫λ dt]`.
-struct HeldSystem<'s, 'a, P, const N: usize, const M: usize> {
-    closed: &'s mut Closed<'a, P, N, M>,
+struct HeldSystem<'s, 'a, Pl, const N: usize, const M: usize> {
+    closed: &'s mut Closed<'a, Pl, N, M>,
     u: SVector<f64, N>,
 }
 
-impl<P, const N: usize, const M: usize> System<f64, State> for HeldSystem<'_, '_, P, N, M>
+impl<Pl, const N: usize, const M: usize> System<f64, State> for HeldSystem<'_, '_, Pl, N, M>
 where
-    P: Plant<f64, N, M>,
+    Pl: Plant<f64, N, M>,
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
         let (q, qd, _) = split::<N>(y);
