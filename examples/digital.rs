@@ -15,6 +15,8 @@
 )]
 #[path = "common/paper_example.rs"]
 mod paper_example;
+#[path = "common/paper_plant.rs"]
+mod paper_plant;
 #[path = "common/table.rs"]
 mod table;
 
@@ -23,20 +25,8 @@ use std::error::Error;
 use vsc::sim::{ForceSensor, Mode, Options, Run, TVscLaw, simulate};
 use vsc::{ForceFilter, ModelErrorBounds, PaperTrajectory, TVscGains, Trajectory};
 
+use paper_plant::PaperPlant;
 use table::{Table, sci};
-
-vsc::plant! {
-    /// The second order system of the paper's Example, eq. (52)-(54).
-    pub struct PaperPlant {
-        coordinates: [q1, q2],
-        velocities: [dq1, dq2],
-        parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
-        inertia: [[alpha, 0.0], [0.0, beta]],
-        bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
-        constraint: [q1 - q2.powi(2)],
-        tangent: [q2],
-    }
-}
 
 /// The paper's G_f.
 const FORCE_GAIN: f64 = 100.0;
@@ -128,6 +118,14 @@ fn cell(run: &Run<2, 1>) -> String {
     }
 }
 
+/// An empty table with the column `first` and one column per rate.
+fn by_rate(first: &str) -> Table {
+    let header: Vec<String> = std::iter::once(first.to_owned())
+        .chain(RATES.iter().map(|r| format!("{r} Hz")))
+        .collect();
+    Table::new(&header.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
     let continuous = {
         let truth = PaperPlant {
@@ -155,10 +153,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             "Force filter λf ← λf + a (λm − λf), a (1 + G_f) as listed; a period-mean force \
              sensor; {delay} period(s) of measurement delay:\n"
         );
-        let mut header = vec!["a (1 + G_f)".to_owned()];
-        header.extend(RATES.iter().map(|r| format!("{r} Hz")));
-        let header: Vec<&str> = header.iter().map(String::as_str).collect();
-        let mut table = Table::new(&header);
+        let mut table = by_rate("a (1 + G_f)");
         for (name, filter) in filters() {
             let mut row = vec![name];
             for rate in RATES {
@@ -169,10 +164,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         println!("{table}");
     }
     println!("The force sensor, deadbeat filter, no delay:\n");
-    let mut header = vec!["sensor".to_owned()];
-    header.extend(RATES.iter().map(|r| format!("{r} Hz")));
-    let header: Vec<&str> = header.iter().map(String::as_str).collect();
-    let mut table = Table::new(&header);
+    let mut table = by_rate("sensor");
     for (name, sensor) in [
         ("period mean", ForceSensor::PeriodMean),
         ("instantaneous", ForceSensor::Instantaneous),

@@ -18,6 +18,8 @@
 mod output;
 #[path = "common/paper_example.rs"]
 mod paper_example;
+#[path = "common/paper_plant.rs"]
+mod paper_plant;
 
 use std::error::Error;
 use std::path::Path;
@@ -31,19 +33,7 @@ use vsc::ModelErrorBounds;
 use vsc::sim::Mode;
 
 use paper_example::{Controller, Metrics};
-
-vsc::plant! {
-    /// The second order system of the paper's Example, eq. (52)-(54).
-    pub struct PaperPlant {
-        coordinates: [q1, q2],
-        velocities: [dq1, dq2],
-        parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
-        inertia: [[alpha, 0.0], [0.0, beta]],
-        bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
-        constraint: [q1 - q2.powi(2)],
-        tangent: [q2],
-    }
-}
+use paper_plant::PaperPlant;
 
 /// A run tracks if it keeps max |q2 − q2d| below this to t = 4.
 const TRACKING_TOLERANCE: f64 = 0.01;

@@ -183,14 +183,7 @@ impl RawFields {
 /// no coordinate, velocity or parameter of the declaration has the name: a declared
 /// name wins, so a parameter called `E` (a Young's modulus, say) keeps working.
 fn resolve_constants(spec: &mut PlantSpec) {
-    let declared: std::collections::BTreeSet<String> = spec
-        .coordinates
-        .value
-        .iter()
-        .chain(&spec.velocities.value)
-        .chain(spec.parameters.value.iter().map(|p| &p.name))
-        .map(ToString::to_string)
-        .collect();
+    let declared = spec.declared_names();
     fn resolve(expr: &mut Expr, declared: &std::collections::BTreeSet<String>) {
         match expr {
             Expr::Literal(_) => {}

@@ -187,6 +187,17 @@ impl FieldName {
 }
 
 impl PlantSpec {
+    /// Every declared name: coordinates, velocities and parameters.
+    pub fn declared_names(&self) -> std::collections::BTreeSet<String> {
+        self.coordinates
+            .value
+            .iter()
+            .chain(&self.velocities.value)
+            .chain(self.parameters.value.iter().map(|p| &p.name))
+            .map(ToString::to_string)
+            .collect()
+    }
+
     /// Number of coordinates n.
     pub fn n(&self) -> usize {
         self.coordinates.value.len()

@@ -1,7 +1,7 @@
 //! Constants in the emitted code: float literals that read back exactly, the named
 //! constants of `core::f64::consts`, and the constants a method binds once.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -44,14 +44,7 @@ impl Constants {
         for v in &uses {
             *count.entry(v.to_bits()).or_default() += 1;
         }
-        let declared: BTreeSet<String> = spec
-            .coordinates
-            .value
-            .iter()
-            .chain(&spec.velocities.value)
-            .chain(spec.parameters.value.iter().map(|p| &p.name))
-            .map(ToString::to_string)
-            .collect();
+        let declared = spec.declared_names();
         let (mut bound, mut order) = (BTreeMap::new(), Vec::new());
         for v in uses {
             if count[&v.to_bits()] < 2 || bound.contains_key(&v.to_bits()) {
