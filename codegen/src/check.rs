@@ -19,6 +19,11 @@ enum Kind {
     Coordinate,
     Velocity,
     Parameter,
+    /// A definition, and whether it depends on a velocity (directly or through earlier
+    /// definitions).
+    Definition {
+        velocities: bool,
+    },
 }
 
 impl Kind {
@@ -27,6 +32,7 @@ impl Kind {
             Kind::Coordinate => "a coordinate",
             Kind::Velocity => "a velocity",
             Kind::Parameter => "a parameter",
+            Kind::Definition { .. } => "a definition",
         }
     }
 }
@@ -34,7 +40,8 @@ impl Kind {
 /// Reports every problem of `spec`, or nothing.
 pub fn check(spec: &PlantSpec) -> Result<(), Error> {
     let mut errors = Errors::default();
-    let names = declared_names(spec, &mut errors);
+    let mut names = declared_names(spec, &mut errors);
+    check_definitions(spec, &mut names, &mut errors);
     check_sizes(spec, &mut errors);
     for field in [
         FieldName::Inertia,
@@ -173,6 +180,54 @@ fn count(count: usize, one: &str, many: &str) -> String {
     format!("{count} {}", if count == 1 { one } else { many })
 }
 
+/// The definitions in order: each may use coordinates, velocities, parameters and
+/// earlier definitions (binding in order is what rules out cycles); each joins `names`
+/// once checked, with whether it depends on a velocity.
+fn check_definitions(spec: &PlantSpec, names: &mut BTreeMap<String, Kind>, errors: &mut Errors) {
+    let definitions = &spec.definitions.value;
+    for (index, definition) in definitions.iter().enumerate() {
+        let own = definition.name.to_string();
+        if let Some(previous) = names.get(&own) {
+            errors.push(Error::new(
+                definition.name.span(),
+                format!(
+                    "duplicate name `{own}`: already declared as {}; every coordinate, velocity, parameter and definition needs its own name",
+                    Kind::describe(*previous)
+                ),
+            ));
+            continue;
+        }
+        if let Some(why) = items::reserved(&own) {
+            errors.push(Error::new(
+                definition.name.span(),
+                format!("the name `{own}` is reserved for generated code ({why}); rename it"),
+            ));
+        }
+        let mut velocities = false;
+        definition.entry.expr.for_each_name(&mut |name: &Ident| {
+            let text = name.to_string();
+            let later = definitions[index..].iter().position(|d| d.name == text);
+            match (names.get(&text), later) {
+                (_, Some(0)) => errors.push(Error::new(
+                    name.span(),
+                    format!("definition `{own}` uses itself; a definition may use only coordinates, velocities, parameters and earlier definitions"),
+                )),
+                (None, Some(_)) => errors.push(Error::new(
+                    name.span(),
+                    format!("definition `{own}` uses `{text}`, which is defined after it; definitions bind in order, so move `{text}` before `{own}`"),
+                )),
+                (None, None) => errors.push(Error::new(
+                    name.span(),
+                    format!("unknown name `{text}` in definition `{own}`; {}", declared_list(spec)),
+                )),
+                (Some(Kind::Velocity | Kind::Definition { velocities: true }), _) => velocities = true,
+                (Some(_), _) => {}
+            }
+        });
+        names.insert(own, Kind::Definition { velocities });
+    }
+}
+
 fn check_names(
     entry: &Entry,
     field: FieldName,
@@ -199,6 +254,16 @@ fn check_names(
                     field.as_str()
                 ),
             )),
+            Some(Kind::Definition { velocities: true }) if !allows_velocities => {
+                errors.push(Error::new(
+                    name.span(),
+                    format!(
+                        "`{}` may not use the definition `{text}`, which depends on a velocity: `{}` is a function of the coordinates q only; velocity terms belong in `bias`",
+                        field.as_str(),
+                        field.as_str()
+                    ),
+                ))
+            }
             Some(_) => {}
         }
     });
@@ -214,5 +279,13 @@ fn declared_list(spec: &PlantSpec) -> String {
     } else {
         format!("parameters {parameters}")
     };
-    format!("declared are coordinates {coordinates}, velocities {velocities}, {parameters}")
+    let definitions = join(&mut spec.definitions.value.iter().map(|d| d.name.to_string()));
+    let definitions = if definitions.is_empty() {
+        String::new()
+    } else {
+        format!(", definitions {definitions}")
+    };
+    format!(
+        "declared are coordinates {coordinates}, velocities {velocities}, {parameters}{definitions}"
+    )
 }

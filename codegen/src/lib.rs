@@ -95,7 +95,7 @@ pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
 /// As [`derive`](fn@derive).
 pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStream> {
     let programs = derive(spec, settings)?;
-    Ok(emit::plant(spec, &programs))
+    Ok(emit::plant(&spec.inlined(), &programs))
 }
 
 /// Checks the declaration itself (names, shapes, which fields may use velocities),
@@ -117,7 +117,7 @@ pub fn item_names(tangent: bool) -> impl Iterator<Item = &'static str> {
 
 /// The plant's Rust from its derived programs: the second half of [`generate`].
 pub fn emit(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
-    emit::plant(spec, programs)
+    emit::plant(&spec.inlined(), programs)
 }
 
 /// The length of the formatted source of one generated method, for size reports.
@@ -138,6 +138,8 @@ pub fn derive(
     settings: &Settings,
 ) -> syn::Result<Vec<(&'static Item, tape::Program)>> {
     check::check(spec)?;
+    // Definitions are inlined: the bridge and the emitter see plain expressions.
+    let spec = &spec.inlined();
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();
     let request = bridge::request(spec, &items);
     let response =

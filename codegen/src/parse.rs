@@ -11,7 +11,7 @@ use syn::{Error, Token, braced, bracketed};
 
 use crate::errors::Errors;
 use crate::functions;
-use crate::spec::{BinaryOp, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
+use crate::spec::{BinaryOp, Definition, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
 
 impl Parse for PlantSpec {
     fn parse(input: ParseStream) -> syn::Result<Self> {
@@ -33,7 +33,7 @@ impl Parse for PlantSpec {
                 errors.push(Error::new(
                     key.span(),
                     format!(
-                        "unknown field `{key}`; expected one of coordinates, velocities, parameters, inertia, bias, constraint, tangent"
+                        "unknown field `{key}`; expected one of coordinates, velocities, parameters, definitions, inertia, bias, constraint, tangent"
                     ),
                 ));
                 eat_comma(&body)?;
@@ -87,6 +87,7 @@ struct RawFields {
     coordinates: Slot<Vec<Ident>>,
     velocities: Slot<Vec<Ident>>,
     parameters: Slot<Vec<Parameter>>,
+    definitions: Slot<Vec<Definition>>,
     inertia: Slot<Vec<Vec<Entry>>>,
     bias: Slot<Vec<Entry>>,
     constraint: Slot<Vec<Entry>>,
@@ -104,6 +105,7 @@ impl RawFields {
             FieldName::Coordinates => self.coordinates.fill(key, input, names),
             FieldName::Velocities => self.velocities.fill(key, input, names),
             FieldName::Parameters => self.parameters.fill(key, input, parameters),
+            FieldName::Definitions => self.definitions.fill(key, input, definitions),
             FieldName::Inertia => self.inertia.fill(key, input, |i| matrix(i, field)),
             FieldName::Bias => self.bias.fill(key, input, |i| vector(i, field)),
             FieldName::Constraint => self.constraint.fill(key, input, |i| vector(i, field)),
@@ -169,6 +171,10 @@ impl RawFields {
                 .parameters
                 .0
                 .unwrap_or_else(|| Field::synthetic(Vec::new())),
+            definitions: self
+                .definitions
+                .0
+                .unwrap_or_else(|| Field::synthetic(Vec::new())),
             inertia,
             bias,
             constraint,
@@ -210,7 +216,8 @@ fn resolve_constants(spec: &mut PlantSpec) {
         .flatten()
         .chain(spec.bias.value.iter_mut())
         .chain(spec.constraint.value.iter_mut())
-        .chain(spec.tangent.iter_mut().flat_map(|t| t.value.iter_mut()));
+        .chain(spec.tangent.iter_mut().flat_map(|t| t.value.iter_mut()))
+        .chain(spec.definitions.value.iter_mut().map(|d| &mut d.entry));
     for entry in entries {
         resolve(&mut entry.expr, &declared);
     }
@@ -286,6 +293,44 @@ fn parameters(input: ParseStream) -> syn::Result<Vec<Parameter>> {
     braced!(content in input);
     let list = Punctuated::<ParameterDecl, Token![,]>::parse_terminated(&content)?;
     Ok(list.into_iter().map(|p| p.0).collect())
+}
+
+/// `{ name: expr, ... }`
+fn definitions(input: ParseStream) -> syn::Result<Vec<Definition>> {
+    let content;
+    braced!(content in input);
+    let list = Punctuated::<DefinitionDecl, Token![,]>::parse_terminated(&content)?;
+    let mut definitions = Vec::new();
+    let mut errors = Errors::default();
+    for decl in list {
+        match lower(&decl.value, FieldName::Definitions) {
+            Ok(expr) => definitions.push(Definition {
+                name: decl.name,
+                entry: Entry {
+                    expr,
+                    origin: decl.value.to_token_stream(),
+                },
+            }),
+            Err(error) => errors.push(error),
+        }
+    }
+    errors.finish().map(|()| definitions)
+}
+
+struct DefinitionDecl {
+    name: Ident,
+    value: syn::Expr,
+}
+
+impl Parse for DefinitionDecl {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let name: Ident = input.parse()?;
+        input.parse::<Token![:]>()?;
+        Ok(DefinitionDecl {
+            name,
+            value: input.parse()?,
+        })
+    }
 }
 
 struct ParameterDecl(Parameter);

@@ -24,6 +24,9 @@ pub struct PlantSpec {
     pub velocities: Field<Vec<Ident>>,
     /// Parameters, which become public fields of the struct.
     pub parameters: Field<Vec<Parameter>>,
+    /// `definitions: { name: expr, ... }`: named subexpressions, in order (empty when
+    /// absent).
+    pub definitions: Field<Vec<Definition>>,
     /// Inertia M(q), row by row.
     pub inertia: Field<Vec<Vec<Entry>>>,
     /// Bias F(q, q').
@@ -51,6 +54,16 @@ impl<T> Field<T> {
             origin: TokenStream::new(),
         }
     }
+}
+
+/// A named subexpression of `definitions`: `name: expr`.
+#[derive(Clone, Debug)]
+pub struct Definition {
+    /// The name fields and later definitions use.
+    pub name: Ident,
+    /// Its expression, which may use coordinates, velocities, parameters and earlier
+    /// definitions.
+    pub entry: Entry,
 }
 
 /// A parameter with its nominal value.
@@ -145,6 +158,8 @@ pub enum FieldName {
     Velocities,
     /// `parameters`
     Parameters,
+    /// `definitions`
+    Definitions,
     /// `inertia`
     Inertia,
     /// `bias`
@@ -157,10 +172,11 @@ pub enum FieldName {
 
 impl FieldName {
     /// Every field, in declaration order.
-    pub const ALL: [FieldName; 7] = [
+    pub const ALL: [FieldName; 8] = [
         FieldName::Coordinates,
         FieldName::Velocities,
         FieldName::Parameters,
+        FieldName::Definitions,
         FieldName::Inertia,
         FieldName::Bias,
         FieldName::Constraint,
@@ -173,6 +189,7 @@ impl FieldName {
             FieldName::Coordinates => "coordinates",
             FieldName::Velocities => "velocities",
             FieldName::Parameters => "parameters",
+            FieldName::Definitions => "definitions",
             FieldName::Inertia => "inertia",
             FieldName::Bias => "bias",
             FieldName::Constraint => "constraint",
@@ -187,15 +204,52 @@ impl FieldName {
 }
 
 impl PlantSpec {
-    /// Every declared name: coordinates, velocities and parameters.
+    /// Every declared name: coordinates, velocities, parameters and definitions.
     pub fn declared_names(&self) -> std::collections::BTreeSet<String> {
         self.coordinates
             .value
             .iter()
             .chain(&self.velocities.value)
             .chain(self.parameters.value.iter().map(|p| &p.name))
+            .chain(self.definitions.value.iter().map(|d| &d.name))
             .map(ToString::to_string)
             .collect()
+    }
+
+    /// The spec with every use of a definition replaced by its expression (definitions
+    /// inlined into later ones first), and no definitions left: what the bridge and
+    /// the raw model see. Call it on a checked spec: a name that is no definition is
+    /// left as it is.
+    pub fn inlined(&self) -> PlantSpec {
+        let mut values: std::collections::BTreeMap<String, Expr> = Default::default();
+        for definition in &self.definitions.value {
+            let expr = substitute(&definition.entry.expr, &values);
+            values.insert(definition.name.to_string(), expr);
+        }
+        let entry = |e: &Entry| Entry {
+            expr: substitute(&e.expr, &values),
+            origin: e.origin.clone(),
+        };
+        let entries = |f: &Field<Vec<Entry>>| Field {
+            value: f.value.iter().map(entry).collect(),
+            origin: f.origin.clone(),
+        };
+        PlantSpec {
+            inertia: Field {
+                value: self
+                    .inertia
+                    .value
+                    .iter()
+                    .map(|row| row.iter().map(entry).collect())
+                    .collect(),
+                origin: self.inertia.origin.clone(),
+            },
+            bias: entries(&self.bias),
+            constraint: entries(&self.constraint),
+            tangent: self.tangent.as_ref().map(entries),
+            definitions: Field::synthetic(Vec::new()),
+            ..self.clone()
+        }
     }
 
     /// Number of coordinates n.
@@ -221,6 +275,7 @@ impl PlantSpec {
             FieldName::Bias => self.bias.value.iter().collect(),
             FieldName::Constraint => self.constraint.value.iter().collect(),
             FieldName::Tangent => self.tangent.iter().flat_map(|t| &t.value).collect(),
+            FieldName::Definitions => self.definitions.value.iter().map(|d| &d.entry).collect(),
             FieldName::Coordinates | FieldName::Velocities | FieldName::Parameters => Vec::new(),
         }
     }
@@ -231,6 +286,7 @@ impl PlantSpec {
             FieldName::Coordinates => self.coordinates.origin.clone(),
             FieldName::Velocities => self.velocities.origin.clone(),
             FieldName::Parameters => self.parameters.origin.clone(),
+            FieldName::Definitions => self.definitions.origin.clone(),
             FieldName::Inertia => self.inertia.origin.clone(),
             FieldName::Bias => self.bias.origin.clone(),
             FieldName::Constraint => self.constraint.origin.clone(),
@@ -239,5 +295,25 @@ impl PlantSpec {
                 .as_ref()
                 .map_or_else(TokenStream::new, |t| t.origin.clone()),
         }
+    }
+}
+
+/// `expr` with every name in `values` replaced by its expression.
+fn substitute(expr: &Expr, values: &std::collections::BTreeMap<String, Expr>) -> Expr {
+    let go = |e: &Expr| Box::new(substitute(e, values));
+    match expr {
+        Expr::Literal(_) => expr.clone(),
+        Expr::Name(name) => values
+            .get(&name.to_string())
+            .cloned()
+            .unwrap_or_else(|| expr.clone()),
+        Expr::Neg(a) => Expr::Neg(go(a)),
+        Expr::Binary(op, a, b) => Expr::Binary(*op, go(a), go(b)),
+        Expr::Powi(a, n) => Expr::Powi(go(a), *n),
+        Expr::Powf(a, b) => Expr::Powf(go(a), go(b)),
+        Expr::Call(function, args) => Expr::Call(
+            function,
+            args.iter().map(|a| substitute(a, values)).collect(),
+        ),
     }
 }
