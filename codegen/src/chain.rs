@@ -203,6 +203,7 @@ pub fn planar_chain(n: usize) -> PlantSpec {
         coordinates: Field::synthetic((1..=n).map(|a| ident(format!("q{a}"))).collect()),
         velocities: Field::synthetic((1..=n).map(|a| ident(format!("dq{a}"))).collect()),
         parameters: Field::synthetic(parameters),
+        definitions: Field::synthetic(Vec::new()),
         inertia: Field::synthetic(inertia),
         bias: Field::synthetic(bias[1..=n].iter().cloned().map(Entry::synthetic).collect()),
         constraint: Field::synthetic(vec![Entry::synthetic(constraint)]),
