@@ -11,6 +11,9 @@
 //! printed point, a lower bound on the supremum over the box, not a certified upper
 //! bound (see `vsc::bounds`). Multiply by a margin before using it as a gain.
 
+#[path = "common/paper_plant.rs"]
+mod paper_plant;
+
 use std::time::Instant;
 
 use vsc::Parameters;
@@ -20,18 +23,7 @@ use vsc::bounds::{
 };
 use vsc::nalgebra::{SMatrix, Vector2};
 
-vsc::plant! {
-    /// The second order system of the paper's Example, eq. (52)-(54).
-    pub struct PaperPlant {
-        coordinates: [q1, q2],
-        velocities: [dq1, dq2],
-        parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
-        inertia: [[alpha, 0.0], [0.0, beta]],
-        bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
-        constraint: [q1 - q2.powi(2)],
-        tangent: [q2],
-    }
-}
+use paper_plant::PaperPlant;
 
 /// The paper's switching bound, Section IV.
 const PAPER_W_HAT: f64 = 16.0;

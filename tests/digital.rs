@@ -636,3 +636,29 @@ fn the_sampled_boundary_layer_follows_the_rule_and_refuses_what_no_layer_can_mee
     assert!(message.contains("raise the rate or lower C"), "{message}");
     assert!(controller(f64::NAN).is_err());
 }
+
+#[test]
+fn a_delay_longer_than_the_run_is_refused_not_an_overflow() {
+    let (q0, qd0) = paper_start();
+    for delay in [11, usize::MAX] {
+        let options = Options {
+            mode: Mode::Sampled { rate: 1000.0 },
+            t_end: 0.01,
+            delay,
+            ..Options::default()
+        };
+        let error = simulate(
+            &truth(2.0, 2.0, 2.0),
+            &vsc(ForceFilter::Deadbeat),
+            &q0,
+            &qd0,
+            &options,
+        )
+        .unwrap_err();
+        assert!(
+            error.0.contains("longer than the run (10 periods"),
+            "{}",
+            error.0
+        );
+    }
+}

@@ -11,7 +11,7 @@ use syn::Error;
 
 use crate::errors::Errors;
 use crate::items;
-use crate::spec::{Entry, FieldName, PlantSpec};
+use crate::spec::{Entry, Expr, FieldName, PlantSpec};
 
 /// What a declared name stands for.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -185,6 +185,12 @@ fn count(count: usize, one: &str, many: &str) -> String {
 /// once checked, with whether it depends on a velocity.
 fn check_definitions(spec: &PlantSpec, names: &mut BTreeMap<String, Kind>, errors: &mut Errors) {
     let definitions = &spec.definitions.value;
+    // Definitions are inlined, so one that uses an earlier one k times copies it k
+    // times: a chain of doublings grows exponentially. Refuse what would not fit the
+    // default operation budget rather than build it.
+    let mut sizes: BTreeMap<String, u64> = BTreeMap::new();
+    // The first one over is the one to fix; the ones built on it follow.
+    let mut too_large = false;
     for (index, definition) in definitions.iter().enumerate() {
         let own = definition.name.to_string();
         if let Some(previous) = names.get(&own) {
@@ -224,7 +230,35 @@ fn check_definitions(spec: &PlantSpec, names: &mut BTreeMap<String, Kind>, error
                 (Some(_), _) => {}
             }
         });
+        let size = inlined_size(&definition.entry.expr, &sizes);
+        if size > MAX_INLINED_SIZE && !too_large {
+            too_large = true;
+            errors.at(
+                &definition.entry.origin,
+                format!(
+                    "definition `{own}` inlines to more than {MAX_INLINED_SIZE} operations (definitions are copied into each use, and this one uses earlier ones that already are large); use each large definition once, or declare the quantity as a parameter"
+                ),
+            );
+        }
+        sizes.insert(own.clone(), size);
         names.insert(own, Kind::Definition { velocities });
+    }
+}
+
+/// The most operations one inlined definition may have: the default operation budget
+/// of a generated function (`VSC_MAX_OPERATIONS`).
+const MAX_INLINED_SIZE: u64 = crate::DEFAULT_MAX_OPERATIONS as u64;
+
+/// The number of nodes of `expr` with every definition in `sizes` counted at its own
+/// inlined size, saturating.
+fn inlined_size(expr: &Expr, sizes: &BTreeMap<String, u64>) -> u64 {
+    let go = |e: &Expr| inlined_size(e, sizes);
+    match expr {
+        Expr::Literal(_) => 1,
+        Expr::Name(name) => sizes.get(&name.to_string()).copied().unwrap_or(1),
+        Expr::Neg(a) | Expr::Powi(a, _) => go(a).saturating_add(1),
+        Expr::Binary(_, a, b) | Expr::Powf(a, b) => go(a).saturating_add(go(b)).saturating_add(1),
+        Expr::Call(_, args) => args.iter().fold(1, |n, a| n.saturating_add(go(a))),
     }
 }
 

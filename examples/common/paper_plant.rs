@@ -1,5 +1,7 @@
 //! The second order system of the paper's Example, eq. (52)-(54), for the examples that
-//! run it (`paper.rs` declares it in full, as the README shows it).
+//! run it (`paper.rs` declares it in full, as the README shows it). The tests declare
+//! their own in `tests/common/plants.rs`, and the golden file its own, on purpose:
+//! each checks the declaration it reads.
 
 vsc::plant! {
     /// The second order system of the paper's Example, eq. (52)-(54).

@@ -7,7 +7,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use super::constants::Constants;
-use super::{count, size, tuple, vsc_path};
+use super::{count, tuple, vsc_path};
 use crate::items::{Argument, Input, Item, Shape};
 use crate::spec::PlantSpec;
 use crate::tape::{Op, Operand, Program};
@@ -23,11 +23,11 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
     );
     let arguments = arguments(spec, item);
     let returns = item.outputs.iter().map(|output| {
-        let rows = count(size(spec, output.rows));
+        let rows = count(output.rows.of(spec));
         match output.cols {
             None => quote!(::vsc::__private::SVector<R, #rows>),
             Some(cols) => {
-                let cols = count(size(spec, cols));
+                let cols = count(cols.of(spec));
                 quote!(::vsc::__private::SMatrix<R, #rows, #cols>)
             }
         }
@@ -90,7 +90,7 @@ pub(super) fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usi
         (Input::P, ..) => spec.parameters.value[index].name.clone(),
         (_, Some(prefix), Shape::Scalar) => format_ident!("{}", prefix),
         (_, Some(prefix), Shape::Matrix(rows, _)) => {
-            let rows = size(spec, rows).max(1);
+            let rows = rows.of(spec).max(1);
             format_ident!("{}_{}_{}", prefix, index % rows + 1, index / rows + 1)
         }
         (_, Some(prefix), _) => format_ident!("{}_{}", prefix, index + 1),
@@ -223,12 +223,7 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     let mut values = Vec::new();
     let mut reserved = Vec::new();
     for (position, &group) in item.inputs.iter().enumerate() {
-        let (rows, cols) = match group.shape() {
-            Shape::Parameters => (spec.parameters.value.len(), 1),
-            Shape::Scalar => (1, 1),
-            Shape::Vector(rows) => (size(spec, rows), 1),
-            Shape::Matrix(rows, cols) => (size(spec, rows), size(spec, cols)),
-        };
+        let (rows, cols) = group.dimensions(spec);
         let names: Vec<Option<Ident>> = (0..rows * cols)
             .map(|index| {
                 used.contains(&(position, index))

@@ -84,10 +84,6 @@ fn trait_impl(spec: &PlantSpec, belongs_to: Trait, methods: &[TokenStream]) -> T
     }
 }
 
-pub(super) fn size(spec: &PlantSpec, size: Size) -> usize {
-    size.of(spec)
-}
-
 /// A size as an unsuffixed literal (`2`, not `2usize`).
 pub(super) fn count(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)

@@ -278,6 +278,13 @@ where
                     options.output_step
                 )));
             }
+            let periods = (options.t_end / period).round();
+            if options.delay as f64 > periods {
+                return Err(InvalidRun(format!(
+                    "a measurement delay of {} periods is longer than the run ({periods} periods of 1/{rate} s)",
+                    options.delay
+                )));
+            }
             let mut controller = law.sampled(period)?;
             let internal = vec![0.0; law.internal_len()];
             let Some((_, before)) = closed.closed_loop(law, 0.0, q0, qd0, &internal) else {
