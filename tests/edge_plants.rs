@@ -3,7 +3,7 @@
 
 use vsc::nalgebra::Vector2;
 use vsc::reference::Reference;
-use vsc::{Plant, RawModel};
+use vsc::{Plant, RawMatrices};
 
 vsc::plant! {
     /// A unit bead on the parabola y = x² under unit gravity: no parameters, no tangent.

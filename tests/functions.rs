@@ -11,7 +11,7 @@ use common::tolerance::{assert_close, assert_close_f32};
 use proptest::prelude::*;
 use vsc::nalgebra::{SVector, Vector2};
 use vsc::reference::Reference;
-use vsc::{Plant, RawModel, RawTangent, TransformedPlant};
+use vsc::{Plant, RawMatrices, RawModel, RawTangent, TransformedPlant};
 
 vsc::plant! {
     /// A two-coordinate plant on a curve, its model written with every function of the

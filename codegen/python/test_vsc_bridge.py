@@ -152,13 +152,12 @@ def j(tree):
 def request(coords, params, inertia, bias, constraint, tangent, functions=None):
     functions = ALL if functions is None else functions
     return {
-        "protocol": 2,
+        "protocol": 3,
         "name": "Test",
         "coordinates": coords,
         "velocities": ["d" + c for c in coords],
         "parameters": [{"name": k, "nominal": val} for k, val in params.items()],
-        "inertia": j(inertia),
-        "bias": j(bias),
+        "dynamics": {"inertia": j(inertia), "bias": j(bias)},
         "constraint": j(constraint),
         "tangent": None if tangent is None else j(tangent),
         "functions": function_entries(functions, len(coords), len(constraint), len(params)),
@@ -195,6 +194,24 @@ def arm_request(functions=None, params=ARM_P):
     constraint = [l1 * fn("cos", q1) + l2 * c12 - d]
     tangent = [l1 * fn("sin", q1) + l2 * fn("sin", q1 + q2)]
     return request(["q1", "q2"], params, [[m11, m12], [m12, m22]], bias, constraint, tangent, functions)
+
+
+def arm_energy_request(functions=None, params=ARM_P, forces=None):
+    """The arm of `arm_request` declared by its energies: rods of mass m, length l."""
+    q1, q2, dq1, dq2 = v("q1"), v("q2"), v("dq1"), v("dq2")
+    m1, m2, l1, l2, d = (v(k) for k in ("m1", "m2", "l1", "l2", "d"))
+    lc1, lc2 = l1 / 2, l2 / 2
+    i1, i2 = m1 * l1 ** 2 / 12, m2 * l2 ** 2 / 12
+    # Centre of mass velocities of the two links.
+    vx2 = -l1 * fn("sin", q1) * dq1 - lc2 * fn("sin", q1 + q2) * (dq1 + dq2)
+    vy2 = l1 * fn("cos", q1) * dq1 + lc2 * fn("cos", q1 + q2) * (dq1 + dq2)
+    kinetic = (0.5 * (m1 * lc1 ** 2 + i1) * dq1 ** 2 + 0.5 * m2 * (vx2 ** 2 + vy2 ** 2)
+               + 0.5 * i2 * (dq1 + dq2) ** 2)
+    potential = G * (m1 * lc1 * fn("sin", q1) + m2 * (l1 * fn("sin", q1) + lc2 * fn("sin", q1 + q2)))
+    req = arm_request(functions, params)
+    req["dynamics"] = {"kinetic": j(kinetic), "potential": j(potential),
+                       "forces": None if forces is None else j(forces)}
+    return req
 
 
 def arm_numpy(q, qd, p):
@@ -794,6 +811,22 @@ class Arm(Checks):
             self.nonsingular_model(self.ev, q, qd, u, p, ref["M"], ref["F"], J, ref["Ddot_qd"][:1])
             self.transformed_model(self.ev, q, qd, p, ref["M"], ref["F"], ref["D"], ref["Ddot_qd"])
 
+    def test_energies(self):
+        """The same arm from T and V: Lagrange's equations give the same M and F, and
+        declared forces Q enter F with a minus sign."""
+        p = np.array(list(ARM_P.values()))
+        damping = [-0.3 * v("dq1"), -0.2 * v("dq2") + fn("sin", v("q1"))]
+        energies = Evaluator(arm_energy_request())
+        damped = Evaluator(arm_energy_request(forces=damping))
+        for _ in range(10):
+            q, qd = self.rng.uniform(-2, 2, 2), self.rng.uniform(-2, 2, 2)
+            ref = arm_numpy(q, qd, ARM_P)
+            self.close(energies("inertia", q=q, p=p)[0], ref["M"])
+            self.close(energies("bias", q=q, qd=qd, p=p)[0], ref["F"])
+            q_forces = np.array([-0.3 * qd[0], -0.2 * qd[1] + math.sin(q[0])])
+            self.close(damped("bias", q=q, qd=qd, p=p)[0], ref["F"] - q_forces)
+            self.close(energies("transformed_inertia", q=q, p=p)[0], self.ev("transformed_inertia", q=q, p=p)[0])
+
     def test_householder_with_zero_pivot(self):
         """Where D[0][0] = dphi/dq1 = 0 the branch-free Householder step still inverts D."""
         p = np.array(list(ARM_P.values()))
@@ -939,8 +972,24 @@ class Diagnostics(unittest.TestCase):
 
     def paper_with(self, **fields):
         req = paper_request()
-        req.update({k: j(val) if val is not None else None for k, val in fields.items()})
+        for k, val in fields.items():
+            target = req["dynamics"] if k in ("inertia", "bias") else req
+            target[k] = j(val) if val is not None else None
         return req
+
+    def test_kinetic_not_quadratic(self):
+        req = arm_energy_request()
+        req["dynamics"]["kinetic"] = j(v("dq1") ** 4 + v("dq2") ** 2)
+        found, diags = self.diagnose(req)
+        self.assertEqual(found, [("kinetic", None)])
+        self.assertRegex(diags[0]["message"], r"^`kinetic` is not quadratic in the velocities: entry \[0\]\[0\] ")
+
+    def test_kinetic_not_positive_definite(self):
+        req = arm_energy_request()
+        req["dynamics"]["kinetic"] = j(0.5 * (v("dq1") + v("dq2")) ** 2)
+        found, diags = self.diagnose(req)
+        self.assertEqual(found, [("kinetic", None)])
+        self.assertRegex(diags[0]["message"], r"^the inertia .* of `kinetic` is not positive definite: ")
 
     def test_non_symmetric_inertia(self):
         found, diags = self.diagnose(self.paper_with(inertia=[[v("alpha"), 1.5], [0.5, v("beta")]]))
@@ -1083,7 +1132,7 @@ class Process(unittest.TestCase):
 
     def test_unknown_op(self):
         req = paper_request()
-        req["bias"][0] = {"op": "cosh", "args": [{"var": "q1"}]}
+        req["dynamics"]["bias"][0] = {"op": "cosh", "args": [{"var": "q1"}]}
         res = run_script(req)
         self.assertEqual(res.returncode, 1)
         err = res.stderr.decode().strip()
@@ -1111,7 +1160,7 @@ class Process(unittest.TestCase):
 
     def test_unknown_casadi_function(self):
         req = paper_request()
-        req["bias"][0] = {"op": "call", "casadi": "frobnicate", "args": [{"var": "q1"}]}
+        req["dynamics"]["bias"][0] = {"op": "call", "casadi": "frobnicate", "args": [{"var": "q1"}]}
         res = run_script(req)
         self.assertEqual(res.returncode, 1)
         err = res.stderr.decode().strip()

@@ -49,7 +49,7 @@ from functools import cached_property  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-PROTOCOL = 2
+PROTOCOL = 3
 
 SAMPLE_SEED = 20240601
 """Seed of the sample points of the model checks."""
@@ -267,6 +267,12 @@ def expr_list(request, key, length):
     return value
 
 
+def about_axis(axis, angle):
+    """The rotation by `angle` about the unit `axis`: I + sin K + (1 - cos) K^2, K = [axis]x."""
+    k = ca.DM([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return ca.DM.eye(3) + ca.sin(angle) * k + (1 - ca.cos(angle)) * ca.mtimes(k, k)
+
+
 class Plant:
     """The declared plant as CasADi SX expressions, and every derived quantity.
 
@@ -294,6 +300,7 @@ class Plant:
             if declared.count(name) > 1:
                 raise BridgeError(f"name `{name}` is declared twice")
         self.coordinates = coords
+        self.velocity_names = vels
         self.nominal = []
         for p in params:
             value = p.get("nominal")
@@ -313,13 +320,30 @@ class Plant:
             "p": column(p_syms) if p_syms else ca.SX.sym("p", 0),
         })
 
-        inertia = expr_list(request, "inertia", n)
-        if not all(isinstance(row, list) and len(row) == n for row in inertia):
-            raise BridgeError(f"`inertia` must be {n} rows of {n} expressions")
-        self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]") for j, e in enumerate(row)]
-                         for i, row in enumerate(inertia)])
-        bias = expr_list(request, "bias", n)
-        self.F = column([to_sx(e, symbols, f"bias[{i}]") for i, e in enumerate(bias)])
+        dynamics = request.get("dynamics")
+        if not isinstance(dynamics, dict):
+            raise BridgeError("`dynamics` must be an object")
+        if "inertia" in dynamics:
+            self.inertia_field = "inertia"
+            inertia = expr_list(dynamics, "inertia", n)
+            if not all(isinstance(row, list) and len(row) == n for row in inertia):
+                raise BridgeError(f"`inertia` must be {n} rows of {n} expressions")
+            self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]") for j, e in enumerate(row)]
+                             for i, row in enumerate(inertia)])
+            self.M_of_velocity = None
+            bias = expr_list(dynamics, "bias", n)
+            self.F = column([to_sx(e, symbols, f"bias[{i}]") for i, e in enumerate(bias)])
+        elif "robot" in dynamics:
+            self.inertia_field = "urdf"
+            kinetic, potential = self.robot(dynamics, symbols)
+            self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
+        elif "kinetic" in dynamics:
+            self.inertia_field = "kinetic"
+            kinetic = to_sx(dynamics["kinetic"], symbols, "kinetic")
+            potential = to_sx(dynamics["potential"], symbols, "potential")
+            self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
+        else:
+            raise BridgeError("`dynamics` must have `inertia` and `bias`, or `kinetic` and `potential`")
         constraint = expr_list(request, "constraint", None)
         if not constraint:
             raise BridgeError("`constraint` must have at least one row")
@@ -331,6 +355,75 @@ class Plant:
         else:
             tangent = expr_list(request, "tangent", None)
             self.X2 = column([to_sx(e, symbols, f"tangent[{i}]") for i, e in enumerate(tangent)])
+
+    def robot(self, dynamics, symbols):
+        """T and V of a URDF robot's links, binding each link's frame in `symbols`.
+
+        Each body's world frame (R, t) is its parent's composed with the joint origin
+        and the joint's motion (Rodrigues' formula for a revolute joint, a shift along
+        the axis for a prismatic one). The velocities come by differentiation, not by
+        propagation as in the raw model: v_c = d/dt c(q) and [omega]x = R^T dR/dt in
+        the link's axes, so that T = sum 1/2 m |v_c|^2 + 1/2 omega^T I omega and
+        V = -sum m g . c. Frames are bound as `link.x`, `link.y`, `link.z` (origin) and
+        `link.rIJ` (rotation entries) for the constraint and tangent.
+        """
+        bodies = dynamics["robot"]
+        gravity = ca.DM(dynamics["gravity"])
+        frames = []
+        kinetic, potential = ca.SX(0), ca.SX(0)
+        for b in bodies:
+            if b["parent"] is None:
+                rotation, translation = ca.SX.eye(3), ca.SX.zeros(3, 1)
+            else:
+                rotation, translation = frames[b["parent"]]
+            translation = translation + ca.mtimes(rotation, ca.DM(b["translation"]))
+            rotation = ca.mtimes(rotation, ca.DM(b["rotation"]))
+            axis = ca.DM(b["axis"])
+            joint = b["joint"]
+            if joint["type"] == "revolute":
+                rotation = ca.mtimes(rotation, about_axis(axis, self.q[joint["coordinate"]]))
+            elif joint["type"] == "prismatic":
+                translation = translation + ca.mtimes(rotation, axis) * self.q[joint["coordinate"]]
+            frames.append((rotation, translation))
+            for k, name in enumerate("xyz"):
+                symbols[f"{b['name']}.{name}"] = translation[k]
+            for i in range(3):
+                for j in range(3):
+                    symbols[f"{b['name']}.r{i}{j}"] = rotation[i, j]
+            if b["mass"] is None:
+                continue
+            mass = symbols[b["mass"]]
+            com = translation + ca.mtimes(rotation, ca.DM(b["com"]))
+            com_velocity = ca.jtimes(com, self.q, self.qd)
+            rotation_rate = ca.reshape(ca.jtimes(ca.vec(rotation), self.q, self.qd), 3, 3)
+            spin = ca.mtimes(rotation.T, rotation_rate)
+            omega = ca.vertcat(spin[2, 1], spin[0, 2], spin[1, 0])
+            kinetic += 0.5 * mass * ca.dot(com_velocity, com_velocity)
+            kinetic += 0.5 * ca.dot(omega, ca.mtimes(ca.DM(b["inertia"]), omega))
+            potential -= mass * ca.dot(gravity, com)
+        return kinetic, potential
+
+    def forces(self, dynamics, symbols):
+        """The declared generalized forces Q(q, q'), zero when there are none."""
+        if dynamics.get("forces") is None:
+            return ca.SX.zeros(self.n, 1)
+        forces = expr_list(dynamics, "forces", self.n)
+        return column([to_sx(e, symbols, f"forces[{i}]") for i, e in enumerate(forces)])
+
+    def lagrange(self, kinetic, potential, forces):
+        """M and F of eq. (1) from Lagrange's equations d/dt dT/dq' - dT/dq + dV/dq = Q:
+
+            M = d2T/dq'2,    F = (d2T/dq'dq) q' - dT/dq + dV/dq - Q.
+
+        M_of_velocity is d2T/dq'2 as derived, which the checks evaluate at several q'
+        (it must not depend on q': T quadratic in q'); M is it at q' = 0, so that no
+        velocity symbol is left in M(q) when it cancels only numerically.
+        """
+        dt_dqd = ca.gradient(kinetic, self.qd)
+        self.M_of_velocity = ca.jacobian(dt_dqd, self.qd)
+        self.M = ca.substitute(self.M_of_velocity, self.qd, ca.DM.zeros(self.n, 1))
+        self.F = (ca.jtimes(dt_dqd, self.q, self.qd) - ca.gradient(kinetic, self.q)
+                  + ca.gradient(potential, self.q) - forces)
 
     @cached_property
     def J(self):
@@ -666,6 +759,10 @@ class Diagnostics:
         """The sample point as `q1 = 0.1, q2 = -0.5` for a message."""
         return ", ".join(f"{name} = {round(v, 3) + 0.0}" for name, v in zip(self.plant.coordinates, q))
 
+    def velocities(self, qd):
+        """The velocities as `dq1 = 0.1, dq2 = -0.5` for a message."""
+        return ", ".join(f"{name} = {round(v, 3) + 0.0}" for name, v in zip(self.plant.velocity_names, qd))
+
     def evaluate(self, expr):
         """expr(q, p) at every sample point as numpy arrays (parameters nominal)."""
         f = ca.Function("check", [self.plant.q, self.plant.groups["p"]], [expr])
@@ -682,13 +779,61 @@ class Diagnostics:
 
     def run(self):
         """Run all checks; the list of diagnostics (empty when the model is fine)."""
-        self.check_inertia()
+        if self.check_quadratic():
+            self.check_inertia()
         self.check_tangent(self.check_constraint())
         return self.found
+
+    def check_quadratic(self):
+        """For energies: M = d2T/dq'2 does not depend on q' (T quadratic in q').
+
+        Evaluated at each sample q with two velocities drawn from [-1, 1]; returns
+        whether the check passed (always, for a declared inertia).
+        """
+        plant = self.plant
+        if plant.M_of_velocity is None:
+            return True
+        f = ca.Function("check", [plant.q, plant.qd, plant.groups["p"]], [plant.M_of_velocity])
+        rng = random.Random(SAMPLE_SEED + 1)
+        field = plant.inertia_field
+        for q in self.samples:
+            velocities = [[rng.uniform(-1.0, 1.0) for _ in range(plant.n)] for _ in range(2)]
+            a, b = (np.array(f(q, qd, plant.nominal).full(), dtype=float) for qd in velocities)
+            if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+                self.report(field, None, f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}` is not finite at "
+                            f"{self.where(q)}; the model must be defined for coordinates and velocities in "
+                            "[-1, 1], where it is checked")
+                return False
+            worst = np.unravel_index(np.argmax(np.abs(a - b)), a.shape)
+            if abs(a[worst] - b[worst]) > 1e-9 * (1.0 + np.max(np.abs(a))):
+                i, j = (int(k) for k in worst)
+                self.report(field, None,
+                            f"`{field}` is not quadratic in the velocities: entry [{i}][{j}] of the inertia "
+                            f"\u2202\u00b2T/\u2202q'\u00b2 at {self.where(q)} is {fmt(a[i, j])} with "
+                            f"{self.velocities(velocities[0])} but {fmt(b[i, j])} with "
+                            f"{self.velocities(velocities[1])}; the kinetic energy must be T = \u00bd q'\u1d40 M(q) q' "
+                            "(plus terms linear in q' or free of it), so that M(q) does not depend on q'")
+                return False
+        return True
 
     def check_inertia(self):
         """M symmetric and positive definite at every sample (eq. 18 needs both)."""
         values = self.evaluate(self.plant.M)
+        field = self.plant.inertia_field
+        if field != "inertia":
+            # d2T/dq'2 is symmetric by construction: only definiteness can fail.
+            if not self.finite(field, values, f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}`"):
+                return
+            for q, mat in zip(self.samples, values):
+                eig = np.linalg.eigvalsh(mat)
+                if eig[0] <= 1e-12 * np.max(np.abs(eig)):
+                    self.report(field, None,
+                                f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}` is not positive definite: its "
+                                f"smallest eigenvalue is {fmt(eig[0])} at {self.where(q)}; the kinetic energy must "
+                                "be positive for every nonzero velocity (every coordinate must move some mass; check "
+                                "the signs and the parameters' nominal values)")
+                    return
+            return
         if not self.finite("inertia", values, "`inertia`"):
             return
         n, symmetric = self.plant.n, True

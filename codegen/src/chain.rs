@@ -54,7 +54,7 @@
 use proc_macro2::{Ident, Span};
 
 use crate::functions::{self, Function};
-use crate::spec::{BinaryOp, Entry, Expr, Field, Parameter, PlantSpec};
+use crate::spec::{BinaryOp, Dynamics, Entry, Expr, Field, Parameter, PlantSpec};
 
 /// The planar `n`-link chain with point masses under gravity whose end-effector stays
 /// on the line y = h (one constraint), free coordinates q2 … qn: the struct
@@ -204,8 +204,10 @@ pub fn planar_chain(n: usize) -> PlantSpec {
         velocities: Field::synthetic((1..=n).map(|a| ident(format!("dq{a}"))).collect()),
         parameters: Field::synthetic(parameters),
         definitions: Field::synthetic(Vec::new()),
-        inertia: Field::synthetic(inertia),
-        bias: Field::synthetic(bias[1..=n].iter().cloned().map(Entry::synthetic).collect()),
+        dynamics: Dynamics::Matrices {
+            inertia: Field::synthetic(inertia),
+            bias: Field::synthetic(bias[1..=n].iter().cloned().map(Entry::synthetic).collect()),
+        },
         constraint: Field::synthetic(vec![Entry::synthetic(constraint)]),
         tangent: Some(Field::synthetic(
             (2..=n).map(|a| Entry::synthetic(q(a))).collect(),

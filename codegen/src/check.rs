@@ -11,7 +11,7 @@ use syn::Error;
 
 use crate::errors::Errors;
 use crate::items;
-use crate::spec::{Entry, Expr, FieldName, PlantSpec};
+use crate::spec::{Dynamics, Entry, Expr, FieldName, PlantSpec};
 
 /// What a declared name stands for.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -46,12 +46,19 @@ pub fn check(spec: &PlantSpec) -> Result<(), Error> {
     for field in [
         FieldName::Inertia,
         FieldName::Bias,
+        FieldName::Kinetic,
+        FieldName::Potential,
+        FieldName::Forces,
         FieldName::Constraint,
         FieldName::Tangent,
     ] {
-        // Only the bias F(q, q') may depend on velocities: M(q), φ(q) and X2(q) are
-        // functions of position (φ is a holonomic constraint, eq. 2).
-        let allows_velocities = field == FieldName::Bias;
+        // Only F(q, q'), T(q, q') and Q(q, q') may depend on velocities: M(q), V(q),
+        // φ(q) and X2(q) are functions of position (φ is a holonomic constraint,
+        // eq. 2).
+        let allows_velocities = matches!(
+            field,
+            FieldName::Bias | FieldName::Kinetic | FieldName::Forces
+        );
         for entry in spec.entries(field) {
             check_names(entry, field, allows_velocities, &names, spec, &mut errors);
         }
@@ -115,29 +122,63 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
             ),
         );
     }
-    let rows = &spec.inertia.value;
-    if rows.len() != n || rows.iter().any(|row| row.len() != n) {
-        let lengths: Vec<String> = rows.iter().map(|row| row.len().to_string()).collect();
-        let found = match lengths.split_last() {
-            None => String::new(),
-            Some((_, [])) => format!(", with {}", count(rows[0].len(), "entry", "entries")),
-            Some((last, init)) => format!(", with {} and {last} entries", init.join(", ")),
-        };
-        errors.at(
-            &spec.inertia.origin,
-            format!(
-                "`inertia` must be a {n} x {n} matrix (one row of {} per coordinate), found {}{found}",
-                count(n, "entry", "entries"),
-                count(rows.len(), "row", "rows")
-            ),
-        );
+    match &spec.dynamics {
+        Dynamics::Matrices { inertia, bias } => {
+            let rows = &inertia.value;
+            if rows.len() != n || rows.iter().any(|row| row.len() != n) {
+                let lengths: Vec<String> = rows.iter().map(|row| row.len().to_string()).collect();
+                let found = match lengths.split_last() {
+                    None => String::new(),
+                    Some((_, [])) => {
+                        format!(", with {}", count(rows[0].len(), "entry", "entries"))
+                    }
+                    Some((last, init)) => format!(", with {} and {last} entries", init.join(", ")),
+                };
+                errors.at(
+                    &inertia.origin,
+                    format!(
+                        "`inertia` must be a {n} x {n} matrix (one row of {} per coordinate), found {}{found}",
+                        count(n, "entry", "entries"),
+                        count(rows.len(), "row", "rows")
+                    ),
+                );
+            }
+            if bias.value.len() != n {
+                errors.at(
+                    &bias.origin,
+                    format!(
+                        "`bias` has {} for {}; F(q, q') needs one entry per coordinate",
+                        count(bias.value.len(), "entry", "entries"),
+                        count(n, "coordinate", "coordinates")
+                    ),
+                );
+            }
+        }
+        Dynamics::Robot { robot, .. } => {
+            let joints = &robot.value.joints;
+            if spec.coordinates.value.len() != joints.len() {
+                errors.at(
+                    &spec.coordinates.origin,
+                    format!(
+                        "`coordinates` renames the URDF's movable joints in order, and it has {} for {} ({}); give one name per joint, or leave `coordinates` out to use the joint names",
+                        count(spec.coordinates.value.len(), "name", "names"),
+                        count(joints.len(), "joint", "joints"),
+                        joints.join(", ")
+                    ),
+                );
+            }
+        }
+        Dynamics::Energies { .. } => {}
     }
-    if spec.bias.value.len() != n {
+    if let Dynamics::Energies { forces, .. } | Dynamics::Robot { forces, .. } = &spec.dynamics
+        && let Some(forces) = forces
+        && forces.value.len() != n
+    {
         errors.at(
-            &spec.bias.origin,
+            &forces.origin,
             format!(
-                "`bias` has {} for {}; F(q, q') needs one entry per coordinate",
-                count(spec.bias.value.len(), "entry", "entries"),
+                "`forces` has {} for {}; the generalized forces Q(q, q') need one entry per coordinate",
+                count(forces.value.len(), "entry", "entries"),
                 count(n, "coordinate", "coordinates")
             ),
         );
@@ -254,7 +295,7 @@ const MAX_INLINED_SIZE: u64 = crate::DEFAULT_MAX_OPERATIONS as u64;
 fn inlined_size(expr: &Expr, sizes: &BTreeMap<String, u64>) -> u64 {
     let go = |e: &Expr| inlined_size(e, sizes);
     match expr {
-        Expr::Literal(_) => 1,
+        Expr::Literal(_) | Expr::Frame(..) => 1,
         Expr::Name(name) => sizes.get(&name.to_string()).copied().unwrap_or(1),
         Expr::Neg(a) | Expr::Powi(a, _) => go(a).saturating_add(1),
         Expr::Binary(_, a, b) | Expr::Powf(a, b) => go(a).saturating_add(go(b)).saturating_add(1),
@@ -270,6 +311,7 @@ fn check_names(
     spec: &PlantSpec,
     errors: &mut Errors,
 ) {
+    check_frames(entry, field, spec, errors);
     entry.expr.for_each_name(&mut |name: &Ident| {
         let text = name.to_string();
         match names.get(&text) {
@@ -284,23 +326,55 @@ fn check_names(
             Some(Kind::Velocity) if !allows_velocities => errors.push(Error::new(
                 name.span(),
                 format!(
-                    "`{}` may not depend on the velocity `{text}`: it is a function of the coordinates q only; velocity terms belong in `bias`",
-                    field.as_str()
+                    "`{}` may not depend on the velocity `{text}`: it is a function of the coordinates q only; velocity terms belong in {}",
+                    field.as_str(),
+                    velocity_fields(spec)
                 ),
             )),
             Some(Kind::Definition { velocities: true }) if !allows_velocities => {
                 errors.push(Error::new(
                     name.span(),
                     format!(
-                        "`{}` may not use the definition `{text}`, which depends on a velocity: `{}` is a function of the coordinates q only; velocity terms belong in `bias`",
+                        "`{}` may not use the definition `{text}`, which depends on a velocity: `{}` is a function of the coordinates q only; velocity terms belong in {}",
                         field.as_str(),
-                        field.as_str()
+                        field.as_str(),
+                        velocity_fields(spec)
                     ),
                 ))
             }
             Some(_) => {}
         }
     });
+}
+
+/// Every `link.x` of `entry` names a link of the plant's URDF.
+fn check_frames(entry: &Entry, field: FieldName, spec: &PlantSpec, errors: &mut Errors) {
+    entry.expr.for_each_frame(&mut |link: &Ident, component| {
+        let text = link.to_string();
+        let message = match spec.dynamics.robot() {
+            None => format!(
+                "`{text}.{}` reads a frame of a URDF link, but `{}` declares no `urdf`; frames are available to plants declared with `urdf: \"robot.urdf\"`",
+                component.name(),
+                spec.name
+            ),
+            Some(robot) if robot.body(&text).is_none() => format!(
+                "unknown link `{text}` in `{}`; the URDF's links are {}",
+                field.as_str(),
+                robot.link_names()
+            ),
+            Some(_) => return,
+        };
+        errors.push(Error::new(link.span(), message));
+    });
+}
+
+/// The fields of `spec` that may use velocities, for messages.
+fn velocity_fields(spec: &PlantSpec) -> &'static str {
+    match spec.dynamics {
+        Dynamics::Matrices { .. } => "`bias`",
+        Dynamics::Energies { .. } => "`kinetic` (or `forces`)",
+        Dynamics::Robot { .. } => "`forces`",
+    }
 }
 
 fn declared_list(spec: &PlantSpec) -> String {

@@ -556,6 +556,11 @@ pub fn reserved(name: &str) -> Option<String> {
     if name.strip_prefix('w').is_some_and(digits) {
         return Some("temporaries are named w<k>".to_string());
     }
+    if name == "frames" {
+        return Some(
+            "the raw model of a URDF plant binds its links' frames as `frames`".to_string(),
+        );
+    }
     Input::ALL.into_iter().find_map(|group| {
         let prefix = group.local_prefix()?;
         let matches = match group.shape() {

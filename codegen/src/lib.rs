@@ -22,6 +22,7 @@ pub(crate) mod items;
 mod parse;
 pub mod spec;
 pub(crate) mod tape;
+mod urdf;
 
 use proc_macro2::TokenStream;
 use syn::Error;
@@ -221,10 +222,8 @@ fn diagnostics(spec: &PlantSpec, diagnostics: &[Diagnostic]) -> syn::Result<()> 
         let field = FieldName::from_name(&diagnostic.field);
         let origin = match (field, diagnostic.entry.as_deref()) {
             (Some(FieldName::Inertia), Some(&[i, j])) => spec
-                .inertia
-                .value
-                .get(i)
-                .and_then(|row| row.get(j))
+                .entries(FieldName::Inertia)
+                .get(i * spec.n() + j)
                 .map(|e| e.origin.clone()),
             (Some(field), Some(&[i])) => spec.entries(field).get(i).map(|e| e.origin.clone()),
             _ => None,

@@ -11,7 +11,11 @@ use syn::{Error, Token, braced, bracketed};
 
 use crate::errors::Errors;
 use crate::functions;
-use crate::spec::{BinaryOp, Definition, Entry, Expr, Field, FieldName, Parameter, PlantSpec};
+use crate::spec::{
+    BinaryOp, Definition, Dynamics, Entry, Expr, Field, FieldName, FrameComponent, Parameter,
+    PlantSpec, Robot,
+};
+use crate::urdf;
 
 impl Parse for PlantSpec {
     fn parse(input: ParseStream) -> syn::Result<Self> {
@@ -33,7 +37,8 @@ impl Parse for PlantSpec {
                 errors.push(Error::new(
                     key.span(),
                     format!(
-                        "unknown field `{key}`; expected one of coordinates, velocities, parameters, definitions, inertia, bias, constraint, tangent"
+                        "unknown field `{key}`; expected one of {}",
+                        FieldName::ALL.map(FieldName::as_str).join(", ")
                     ),
                 ));
                 eat_comma(&body)?;
@@ -90,6 +95,11 @@ struct RawFields {
     definitions: Slot<Vec<Definition>>,
     inertia: Slot<Vec<Vec<Entry>>>,
     bias: Slot<Vec<Entry>>,
+    kinetic: Slot<Entry>,
+    potential: Slot<Entry>,
+    forces: Slot<Vec<Entry>>,
+    urdf: Slot<Robot>,
+    gravity: Slot<[f64; 3]>,
     constraint: Slot<Vec<Entry>>,
     tangent: Slot<Vec<Entry>>,
 }
@@ -108,6 +118,11 @@ impl RawFields {
             FieldName::Definitions => self.definitions.fill(key, input, definitions),
             FieldName::Inertia => self.inertia.fill(key, input, |i| matrix(i, field)),
             FieldName::Bias => self.bias.fill(key, input, |i| vector(i, field)),
+            FieldName::Kinetic => self.kinetic.fill(key, input, |i| scalar(i, field)),
+            FieldName::Potential => self.potential.fill(key, input, |i| scalar(i, field)),
+            FieldName::Forces => self.forces.fill(key, input, |i| vector(i, field)),
+            FieldName::Urdf => self.urdf.fill(key, input, |i| urdf::load(&i.parse()?)),
+            FieldName::Gravity => self.gravity.fill(key, input, gravity),
             FieldName::Constraint => self.constraint.fill(key, input, |i| vector(i, field)),
             FieldName::Tangent => self.tangent.fill(key, input, |i| vector(i, field)),
         }
@@ -119,47 +134,95 @@ impl RawFields {
         vis: syn::Visibility,
         name: Ident,
     ) -> syn::Result<PlantSpec> {
-        let missing = |field: &str| {
-            let add = match field {
-                "coordinates" => {
-                    "`coordinates: [q1, q2]`, the names of the generalized coordinates q"
-                }
-                "velocities" => "`velocities: [dq1, dq2]`, one velocity name per coordinate",
-                "inertia" => "`inertia: [[...], [...]]`, the inertia matrix M(q) row by row",
-                "bias" => "`bias: [...]`, the bias F(q, q') with one entry per coordinate",
-                "constraint" => "`constraint: [...]`, the constraints φ(q) = 0",
-                _ => "it",
-            };
+        let mut errors = Errors::default();
+        let missing = |field: &str, add: &str| {
             Error::new(
                 name.span(),
                 format!("missing field `{field}` in the declaration of `{name}`; add {add}"),
             )
         };
-        let fields = (
-            self.coordinates.0,
-            self.velocities.0,
-            self.inertia.0,
-            self.bias.0,
-            self.constraint.0,
-        );
-        let (coordinates, velocities, inertia, bias, constraint) = match fields {
-            (Some(c), Some(v), Some(i), Some(b), Some(p)) => (c, v, i, b, p),
-            (c, v, i, b, p) => {
-                let mut errors = Errors::default();
-                let present = [
-                    (c.is_some(), "coordinates"),
-                    (v.is_some(), "velocities"),
-                    (i.is_some(), "inertia"),
-                    (b.is_some(), "bias"),
-                    (p.is_some(), "constraint"),
-                ];
-                for (_, field) in present.iter().filter(|(present, _)| !present) {
-                    errors.push(missing(field));
+        let robot = self.urdf.0.as_ref();
+        // A URDF names the coordinates after its movable joints, the velocities after
+        // the coordinates, unless the declaration renames them.
+        let coordinates = self.coordinates.0.or_else(|| {
+            robot.map(|robot| {
+                Field::synthetic(
+                    robot
+                        .value
+                        .joints
+                        .iter()
+                        .map(|joint| Ident::new(joint, span_of(&robot.origin)))
+                        .collect(),
+                )
+            })
+        });
+        let velocities = self.velocities.0.or_else(|| {
+            let coordinates = coordinates.as_ref().filter(|_| robot.is_some())?;
+            Some(Field::synthetic(
+                coordinates
+                    .value
+                    .iter()
+                    .map(|c| Ident::new(&format!("d{c}"), c.span()))
+                    .collect(),
+            ))
+        });
+        if coordinates.is_none() {
+            errors.push(missing(
+                "coordinates",
+                "`coordinates: [q1, q2]`, the names of the generalized coordinates q",
+            ));
+        }
+        if velocities.is_none() {
+            errors.push(missing(
+                "velocities",
+                "`velocities: [dq1, dq2]`, one velocity name per coordinate",
+            ));
+        }
+        let mut parameters = self
+            .parameters
+            .0
+            .unwrap_or_else(|| Field::synthetic(Vec::new()));
+        if let Some(robot) = robot {
+            let span = span_of(&robot.origin);
+            for (index, body) in robot.value.bodies.iter().enumerate() {
+                if let Some(inertial) = &body.inertial {
+                    parameters.value.push(Parameter {
+                        name: Ident::new(&robot.value.mass_parameter(index), span),
+                        nominal: inertial.mass,
+                    });
                 }
-                return Err(errors
-                    .finish()
-                    .expect_err("one of the required fields is missing"));
             }
+        }
+        let dynamics = dynamics(
+            DynamicsFields {
+                inertia: self.inertia.0,
+                bias: self.bias.0,
+                kinetic: self.kinetic.0,
+                potential: self.potential.0,
+                forces: self.forces.0,
+                urdf: self.urdf.0,
+                gravity: self.gravity.0,
+            },
+            &name,
+        );
+        let dynamics = match dynamics {
+            Ok(dynamics) => Some(dynamics),
+            Err(error) => {
+                errors.push(error);
+                None
+            }
+        };
+        if self.constraint.0.is_none() {
+            errors.push(missing(
+                "constraint",
+                "`constraint: [...]`, the constraints φ(q) = 0",
+            ));
+        }
+        errors.finish()?;
+        let (Some(coordinates), Some(velocities), Some(dynamics), Some(constraint)) =
+            (coordinates, velocities, dynamics, self.constraint.0)
+        else {
+            unreachable!("every missing field was reported above");
         };
         let mut spec = PlantSpec {
             docs,
@@ -167,21 +230,138 @@ impl RawFields {
             name,
             coordinates,
             velocities,
-            parameters: self
-                .parameters
-                .0
-                .unwrap_or_else(|| Field::synthetic(Vec::new())),
+            parameters,
             definitions: self
                 .definitions
                 .0
                 .unwrap_or_else(|| Field::synthetic(Vec::new())),
-            inertia,
-            bias,
+            dynamics,
             constraint,
             tangent: self.tangent.0,
         };
         resolve_constants(&mut spec);
         Ok(spec)
+    }
+}
+
+/// The fields that declare the dynamics, as given.
+struct DynamicsFields {
+    inertia: Option<Field<Vec<Vec<Entry>>>>,
+    bias: Option<Field<Vec<Entry>>>,
+    kinetic: Option<Field<Entry>>,
+    potential: Option<Field<Entry>>,
+    forces: Option<Field<Vec<Entry>>>,
+    urdf: Option<Field<Robot>>,
+    gravity: Option<Field<[f64; 3]>>,
+}
+
+/// The span of a field's first token, for names a URDF brings in.
+fn span_of(origin: &TokenStream) -> proc_macro2::Span {
+    origin
+        .clone()
+        .into_iter()
+        .next()
+        .map_or_else(proc_macro2::Span::call_site, |t| t.span())
+}
+
+/// The dynamics from the fields given: `inertia` and `bias`, or `kinetic` and
+/// `potential`, or `urdf` (with `gravity`), the last two with optional `forces`; never
+/// a mix.
+fn dynamics(fields: DynamicsFields, name: &Ident) -> syn::Result<Dynamics> {
+    let DynamicsFields {
+        inertia,
+        bias,
+        kinetic,
+        potential,
+        forces,
+        urdf,
+        gravity,
+    } = fields;
+    if let Some(robot) = urdf {
+        let mut errors = Errors::default();
+        let written = [
+            inertia.as_ref().map(|f| (&f.origin, "inertia")),
+            bias.as_ref().map(|f| (&f.origin, "bias")),
+            kinetic.as_ref().map(|f| (&f.origin, "kinetic")),
+            potential.as_ref().map(|f| (&f.origin, "potential")),
+        ];
+        for (origin, field) in written.into_iter().flatten() {
+            errors.at(
+                origin,
+                format!(
+                    "`{field}` cannot be used with `urdf`: the URDF's links give the dynamics (M and F from their energies); add friction or springs with `forces`, or drop `urdf` and declare the dynamics yourself"
+                ),
+            );
+        }
+        errors.finish()?;
+        return Ok(Dynamics::Robot {
+            robot,
+            gravity: gravity.map_or(DEFAULT_GRAVITY, |g| g.value),
+            forces,
+        });
+    }
+    if let Some(gravity) = gravity {
+        return Err(Error::new_spanned(
+            &gravity.origin,
+            "`gravity` goes with `urdf`; with `inertia` and `bias`, or `kinetic` and `potential`, write gravity into the bias or the potential energy",
+        ));
+    }
+    let matrices = inertia.is_some() || bias.is_some();
+    let energies = kinetic.is_some() || potential.is_some() || forces.is_some();
+    if matrices && energies {
+        let mut errors = Errors::default();
+        let energy_fields = [
+            kinetic.as_ref().map(|f| (&f.origin, "kinetic")),
+            potential.as_ref().map(|f| (&f.origin, "potential")),
+            forces.as_ref().map(|f| (&f.origin, "forces")),
+        ];
+        for (origin, field) in energy_fields.into_iter().flatten() {
+            errors.at(
+                origin,
+                format!(
+                    "`{field}` cannot be used with `inertia` and `bias`: declare the dynamics one way, either M and F (`inertia` and `bias`) or the energies (`kinetic` and `potential`, with `forces` for non-conservative forces)"
+                ),
+            );
+        }
+        return Err(errors.finish().expect_err("an energy field is present"));
+    }
+    let missing = |field: &str, add: &str| {
+        Error::new(
+            name.span(),
+            format!("missing field `{field}` in the declaration of `{name}`; add {add}"),
+        )
+    };
+    if energies {
+        return match (kinetic, potential) {
+            (Some(kinetic), Some(potential)) => Ok(Dynamics::Energies {
+                kinetic,
+                potential,
+                forces,
+            }),
+            (None, _) => Err(missing(
+                "kinetic",
+                "`kinetic: <T(q, q')>`, the kinetic energy, quadratic in the velocities",
+            )),
+            (Some(_), None) => Err(missing(
+                "potential",
+                "`potential: <V(q)>`, the potential energy (write `potential: 0.0` if there is none)",
+            )),
+        };
+    }
+    match (inertia, bias) {
+        (Some(inertia), Some(bias)) => Ok(Dynamics::Matrices { inertia, bias }),
+        (Some(_), None) => Err(missing(
+            "bias",
+            "`bias: [...]`, the bias F(q, q') with one entry per coordinate",
+        )),
+        (None, Some(_)) => Err(missing(
+            "inertia",
+            "`inertia: [[...], [...]]`, the inertia matrix M(q) row by row",
+        )),
+        (None, None) => Err(missing(
+            "inertia",
+            "`inertia: [[...], [...]]` and `bias: [...]` (M(q) and F(q, q')), or the energies `kinetic: <T(q, q')>` and `potential: <V(q)>`, or a robot `urdf: \"robot.urdf\"`",
+        )),
     }
 }
 
@@ -192,7 +372,7 @@ fn resolve_constants(spec: &mut PlantSpec) {
     let declared = spec.declared_names();
     fn resolve(expr: &mut Expr, declared: &std::collections::BTreeSet<String>) {
         match expr {
-            Expr::Literal(_) => {}
+            Expr::Literal(_) | Expr::Frame(..) => {}
             Expr::Name(name) => {
                 let text = name.to_string();
                 if let Some(value) =
@@ -209,12 +389,27 @@ fn resolve_constants(spec: &mut PlantSpec) {
             Expr::Call(_, args) => args.iter_mut().for_each(|a| resolve(a, declared)),
         }
     }
-    let entries = spec
-        .inertia
-        .value
-        .iter_mut()
-        .flatten()
-        .chain(spec.bias.value.iter_mut())
+    let dynamics: Vec<&mut Entry> = match &mut spec.dynamics {
+        Dynamics::Matrices { inertia, bias } => inertia
+            .value
+            .iter_mut()
+            .flatten()
+            .chain(bias.value.iter_mut())
+            .collect(),
+        Dynamics::Energies {
+            kinetic,
+            potential,
+            forces,
+        } => [&mut kinetic.value, &mut potential.value]
+            .into_iter()
+            .chain(forces.iter_mut().flat_map(|f| f.value.iter_mut()))
+            .collect(),
+        Dynamics::Robot { forces, .. } => {
+            forces.iter_mut().flat_map(|f| f.value.iter_mut()).collect()
+        }
+    };
+    let entries = dynamics
+        .into_iter()
         .chain(spec.constraint.value.iter_mut())
         .chain(spec.tangent.iter_mut().flat_map(|t| t.value.iter_mut()))
         .chain(spec.definitions.value.iter_mut().map(|d| &mut d.entry));
@@ -403,6 +598,45 @@ fn matrix(input: ParseStream, field: FieldName) -> syn::Result<Vec<Vec<Entry>>> 
     errors.finish().map(|()| rows)
 }
 
+/// Gravity in the world frame when `gravity` is not given: 9.81 m/s² along −z.
+const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// `[gx, gy, gz]`, three number literals.
+fn gravity(input: ParseStream) -> syn::Result<[f64; 3]> {
+    let content;
+    let brackets = bracketed!(content in input);
+    let list = Punctuated::<syn::Expr, Token![,]>::parse_terminated(&content)?;
+    let values: Vec<f64> = list
+        .iter()
+        .map(|e| {
+            number(e).filter(|v| v.is_finite()).ok_or_else(|| {
+                Error::new_spanned(
+                    e,
+                    "a gravity component must be a number literal, like `-9.81`",
+                )
+            })
+        })
+        .collect::<syn::Result<_>>()?;
+    values.try_into().map_err(|values: Vec<f64>| {
+        Error::new(
+            brackets.span.join(),
+            format!(
+                "`gravity` is the vector [gx, gy, gz] in the world frame, found {} entries",
+                values.len()
+            ),
+        )
+    })
+}
+
+/// One expression.
+fn scalar(input: ParseStream, field: FieldName) -> syn::Result<Entry> {
+    let expr: syn::Expr = input.parse()?;
+    Ok(Entry {
+        expr: lower(&expr, field)?,
+        origin: expr.to_token_stream(),
+    })
+}
+
 /// `[a, b]`
 fn vector(input: ParseStream, field: FieldName) -> syn::Result<Vec<Entry>> {
     let content;
@@ -445,6 +679,25 @@ fn lower(expr: &syn::Expr, field: FieldName) -> syn::Result<Expr> {
                 ),
             )),
         },
+        syn::Expr::Field(access) => {
+            let link = match &*access.base {
+                syn::Expr::Path(path) if path.qself.is_none() => path.path.get_ident(),
+                _ => None,
+            };
+            let component = match &access.member {
+                syn::Member::Named(member) => FrameComponent::from_name(&member.to_string()),
+                syn::Member::Unnamed(_) => None,
+            };
+            match (link, component) {
+                (Some(link), Some(component)) => Ok(Expr::Frame(link.clone(), component)),
+                _ => Err(Error::new_spanned(
+                    access,
+                    format!(
+                        "unsupported field access in `{label}`: a URDF link's frame is read as `link.x`, `link.y`, `link.z` (its origin in the world frame) or `link.r00` ... `link.r22` (its rotation to the world frame)"
+                    ),
+                )),
+            }
+        }
         syn::Expr::Paren(paren) => lower(&paren.expr, field),
         syn::Expr::Group(group) => lower(&group.expr, field),
         syn::Expr::Unary(syn::ExprUnary {

@@ -7,6 +7,7 @@
 use proc_macro2::{Ident, Span, TokenStream};
 
 pub use crate::functions::Function;
+pub use crate::urdf::{Body, Inertial, Joint, Robot, Transform};
 
 /// A plant `M(q) q'' + F(q, q') = u + Jᵀ λ`, `φ(q) = 0` (eq. 1-2), optionally with free
 /// coordinates `x2 = X2(q)` for the transformed model (eq. 8-12).
@@ -27,14 +28,56 @@ pub struct PlantSpec {
     /// `definitions: { name: expr, ... }`: named subexpressions, in order (empty when
     /// absent).
     pub definitions: Field<Vec<Definition>>,
-    /// Inertia M(q), row by row.
-    pub inertia: Field<Vec<Vec<Entry>>>,
-    /// Bias F(q, q').
-    pub bias: Field<Vec<Entry>>,
+    /// How M(q) and F(q, q') are declared.
+    pub dynamics: Dynamics,
     /// Constraint φ(q).
     pub constraint: Field<Vec<Entry>>,
     /// Free coordinates X2(q) of the transformed model, if declared.
     pub tangent: Option<Field<Vec<Entry>>>,
+}
+
+/// How the dynamics `M(q) q'' + F(q, q') = u + Jᵀ λ` (eq. 1) are declared.
+#[derive(Clone, Debug)]
+pub enum Dynamics {
+    /// `inertia` and `bias`: M and F written out.
+    Matrices {
+        /// Inertia M(q), row by row.
+        inertia: Field<Vec<Vec<Entry>>>,
+        /// Bias F(q, q').
+        bias: Field<Vec<Entry>>,
+    },
+    /// `kinetic`, `potential` and optionally `forces`: CasADi derives
+    /// `M = ∂²T/∂q'²` and `F = (∂²T/∂q'∂q) q' − ∂T/∂q + ∂V/∂q − Q` (Lagrange's
+    /// equations).
+    Energies {
+        /// Kinetic energy T(q, q'), quadratic in q'.
+        kinetic: Field<Entry>,
+        /// Potential energy V(q).
+        potential: Field<Entry>,
+        /// Non-conservative generalized forces Q(q, q'), if declared.
+        forces: Option<Field<Vec<Entry>>>,
+    },
+    /// `urdf` (with `gravity` and optionally `forces`): T and V of the robot's links
+    /// (`T = Σ ½ m |v_c|² + ½ ωᵀ I ω`, `V = −Σ m g·p_c`), then Lagrange's equations as
+    /// for [`Dynamics::Energies`].
+    Robot {
+        /// The robot, with the tokens of the path literal.
+        robot: Field<Robot>,
+        /// The gravity vector in the world (root) frame, m/s².
+        gravity: [f64; 3],
+        /// Non-conservative generalized forces Q(q, q'), if declared.
+        forces: Option<Field<Vec<Entry>>>,
+    },
+}
+
+impl Dynamics {
+    /// The robot whose frames expressions may use, if the dynamics come from a URDF.
+    pub fn robot(&self) -> Option<&Robot> {
+        match self {
+            Dynamics::Robot { robot, .. } => Some(&robot.value),
+            Dynamics::Matrices { .. } | Dynamics::Energies { .. } => None,
+        }
+    }
 }
 
 /// A field of the declaration: its value and where it was written.
@@ -113,6 +156,42 @@ pub enum Expr {
     /// the language's table (`codegen/src/functions.rs`) on its arguments, the receiver
     /// first.
     Call(&'static Function, Vec<Expr>),
+    /// `link.x`, `link.r01`, ...: a coordinate of a URDF link's frame in the world
+    /// frame, a function of q.
+    Frame(Ident, FrameComponent),
+}
+
+/// What `link.<component>` reads of a link's frame in the world frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameComponent {
+    /// `x`, `y`, `z`: the origin's position, index 0, 1, 2.
+    Position(usize),
+    /// `r<i><j>`: entry (i, j) of the rotation from the link's frame to the world's.
+    Rotation(usize, usize),
+}
+
+impl FrameComponent {
+    /// The component called `name` (`x`, `y`, `z`, `r00` ... `r22`).
+    pub fn from_name(name: &str) -> Option<FrameComponent> {
+        match name.as_bytes() {
+            [b'x'] => Some(FrameComponent::Position(0)),
+            [b'y'] => Some(FrameComponent::Position(1)),
+            [b'z'] => Some(FrameComponent::Position(2)),
+            [b'r', i @ b'0'..=b'2', j @ b'0'..=b'2'] => Some(FrameComponent::Rotation(
+                usize::from(i - b'0'),
+                usize::from(j - b'0'),
+            )),
+            _ => None,
+        }
+    }
+
+    /// The component's name as written.
+    pub fn name(self) -> String {
+        match self {
+            FrameComponent::Position(k) => ["x", "y", "z"][k].to_string(),
+            FrameComponent::Rotation(i, j) => format!("r{i}{j}"),
+        }
+    }
 }
 
 /// A binary arithmetic operator.
@@ -137,13 +216,30 @@ impl Expr {
     /// Calls `visit` on every name the expression uses, in order of appearance.
     pub fn for_each_name<'a>(&'a self, visit: &mut impl FnMut(&'a Ident)) {
         match self {
-            Expr::Literal(_) => {}
+            Expr::Literal(_) | Expr::Frame(..) => {}
             Expr::Name(name) => visit(name),
             Expr::Neg(a) | Expr::Powi(a, _) => a.for_each_name(visit),
             Expr::Call(_, args) => args.iter().for_each(|a| a.for_each_name(visit)),
             Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
                 a.for_each_name(visit);
                 b.for_each_name(visit);
+            }
+        }
+    }
+}
+
+impl Expr {
+    /// Calls `visit` on every frame the expression uses (`link.x`, ...), in order of
+    /// appearance.
+    pub fn for_each_frame<'a>(&'a self, visit: &mut impl FnMut(&'a Ident, FrameComponent)) {
+        match self {
+            Expr::Literal(_) | Expr::Name(_) => {}
+            Expr::Frame(link, component) => visit(link, *component),
+            Expr::Neg(a) | Expr::Powi(a, _) => a.for_each_frame(visit),
+            Expr::Call(_, args) => args.iter().for_each(|a| a.for_each_frame(visit)),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                a.for_each_frame(visit);
+                b.for_each_frame(visit);
             }
         }
     }
@@ -164,6 +260,16 @@ pub enum FieldName {
     Inertia,
     /// `bias`
     Bias,
+    /// `kinetic`
+    Kinetic,
+    /// `potential`
+    Potential,
+    /// `forces`
+    Forces,
+    /// `urdf`
+    Urdf,
+    /// `gravity`
+    Gravity,
     /// `constraint`
     Constraint,
     /// `tangent`
@@ -172,13 +278,18 @@ pub enum FieldName {
 
 impl FieldName {
     /// Every field, in declaration order.
-    pub const ALL: [FieldName; 8] = [
+    pub const ALL: [FieldName; 13] = [
         FieldName::Coordinates,
         FieldName::Velocities,
         FieldName::Parameters,
         FieldName::Definitions,
         FieldName::Inertia,
         FieldName::Bias,
+        FieldName::Kinetic,
+        FieldName::Potential,
+        FieldName::Forces,
+        FieldName::Urdf,
+        FieldName::Gravity,
         FieldName::Constraint,
         FieldName::Tangent,
     ];
@@ -192,6 +303,11 @@ impl FieldName {
             FieldName::Definitions => "definitions",
             FieldName::Inertia => "inertia",
             FieldName::Bias => "bias",
+            FieldName::Kinetic => "kinetic",
+            FieldName::Potential => "potential",
+            FieldName::Forces => "forces",
+            FieldName::Urdf => "urdf",
+            FieldName::Gravity => "gravity",
             FieldName::Constraint => "constraint",
             FieldName::Tangent => "tangent",
         }
@@ -234,17 +350,45 @@ impl PlantSpec {
             value: f.value.iter().map(entry).collect(),
             origin: f.origin.clone(),
         };
-        PlantSpec {
-            inertia: Field {
-                value: self
-                    .inertia
-                    .value
-                    .iter()
-                    .map(|row| row.iter().map(entry).collect())
-                    .collect(),
-                origin: self.inertia.origin.clone(),
+        let dynamics = match &self.dynamics {
+            Dynamics::Matrices { inertia, bias } => Dynamics::Matrices {
+                inertia: Field {
+                    value: inertia
+                        .value
+                        .iter()
+                        .map(|row| row.iter().map(entry).collect())
+                        .collect(),
+                    origin: inertia.origin.clone(),
+                },
+                bias: entries(bias),
             },
-            bias: entries(&self.bias),
+            Dynamics::Energies {
+                kinetic,
+                potential,
+                forces,
+            } => Dynamics::Energies {
+                kinetic: Field {
+                    value: entry(&kinetic.value),
+                    origin: kinetic.origin.clone(),
+                },
+                potential: Field {
+                    value: entry(&potential.value),
+                    origin: potential.origin.clone(),
+                },
+                forces: forces.as_ref().map(entries),
+            },
+            Dynamics::Robot {
+                robot,
+                gravity,
+                forces,
+            } => Dynamics::Robot {
+                robot: robot.clone(),
+                gravity: *gravity,
+                forces: forces.as_ref().map(entries),
+            },
+        };
+        PlantSpec {
+            dynamics,
             constraint: entries(&self.constraint),
             tangent: self.tangent.as_ref().map(entries),
             definitions: Field::synthetic(Vec::new()),
@@ -270,13 +414,28 @@ impl PlantSpec {
     /// The entries of the expression field `field`, row-major for `inertia`; empty for
     /// the name fields and an absent `tangent`.
     pub fn entries(&self, field: FieldName) -> Vec<&Entry> {
-        match field {
-            FieldName::Inertia => self.inertia.value.iter().flatten().collect(),
-            FieldName::Bias => self.bias.value.iter().collect(),
-            FieldName::Constraint => self.constraint.value.iter().collect(),
-            FieldName::Tangent => self.tangent.iter().flat_map(|t| &t.value).collect(),
-            FieldName::Definitions => self.definitions.value.iter().map(|d| &d.entry).collect(),
-            FieldName::Coordinates | FieldName::Velocities | FieldName::Parameters => Vec::new(),
+        match (field, &self.dynamics) {
+            (FieldName::Inertia, Dynamics::Matrices { inertia, .. }) => {
+                inertia.value.iter().flatten().collect()
+            }
+            (FieldName::Bias, Dynamics::Matrices { bias, .. }) => bias.value.iter().collect(),
+            (FieldName::Kinetic, Dynamics::Energies { kinetic, .. }) => vec![&kinetic.value],
+            (FieldName::Potential, Dynamics::Energies { potential, .. }) => vec![&potential.value],
+            (
+                FieldName::Forces,
+                Dynamics::Energies { forces, .. } | Dynamics::Robot { forces, .. },
+            ) => forces.iter().flat_map(|f| &f.value).collect(),
+            (FieldName::Inertia | FieldName::Bias, _)
+            | (FieldName::Kinetic | FieldName::Potential | FieldName::Forces, _)
+            | (FieldName::Urdf | FieldName::Gravity, _) => Vec::new(),
+            (FieldName::Constraint, _) => self.constraint.value.iter().collect(),
+            (FieldName::Tangent, _) => self.tangent.iter().flat_map(|t| &t.value).collect(),
+            (FieldName::Definitions, _) => {
+                self.definitions.value.iter().map(|d| &d.entry).collect()
+            }
+            (FieldName::Coordinates | FieldName::Velocities | FieldName::Parameters, _) => {
+                Vec::new()
+            }
         }
     }
 
@@ -287,8 +446,13 @@ impl PlantSpec {
             FieldName::Velocities => self.velocities.origin.clone(),
             FieldName::Parameters => self.parameters.origin.clone(),
             FieldName::Definitions => self.definitions.origin.clone(),
-            FieldName::Inertia => self.inertia.origin.clone(),
-            FieldName::Bias => self.bias.origin.clone(),
+            FieldName::Inertia
+            | FieldName::Bias
+            | FieldName::Kinetic
+            | FieldName::Potential
+            | FieldName::Forces
+            | FieldName::Urdf
+            | FieldName::Gravity => self.dynamics_origin(field),
             FieldName::Constraint => self.constraint.origin.clone(),
             FieldName::Tangent => self
                 .tangent
@@ -298,11 +462,36 @@ impl PlantSpec {
     }
 }
 
+impl PlantSpec {
+    /// The tokens of a dynamics field, empty when the plant's dynamics are declared
+    /// another way.
+    fn dynamics_origin(&self, field: FieldName) -> TokenStream {
+        match (field, &self.dynamics) {
+            (FieldName::Inertia, Dynamics::Matrices { inertia, .. }) => inertia.origin.clone(),
+            (FieldName::Bias, Dynamics::Matrices { bias, .. }) => bias.origin.clone(),
+            (FieldName::Kinetic, Dynamics::Energies { kinetic, .. }) => kinetic.origin.clone(),
+            (FieldName::Potential, Dynamics::Energies { potential, .. }) => {
+                potential.origin.clone()
+            }
+            (
+                FieldName::Forces,
+                Dynamics::Energies { forces, .. } | Dynamics::Robot { forces, .. },
+            ) => forces
+                .as_ref()
+                .map_or_else(TokenStream::new, |f| f.origin.clone()),
+            (FieldName::Urdf | FieldName::Gravity, Dynamics::Robot { robot, .. }) => {
+                robot.origin.clone()
+            }
+            _ => TokenStream::new(),
+        }
+    }
+}
+
 /// `expr` with every name in `values` replaced by its expression.
 fn substitute(expr: &Expr, values: &std::collections::BTreeMap<String, Expr>) -> Expr {
     let go = |e: &Expr| Box::new(substitute(e, values));
     match expr {
-        Expr::Literal(_) => expr.clone(),
+        Expr::Literal(_) | Expr::Frame(..) => expr.clone(),
         Expr::Name(name) => values
             .get(&name.to_string())
             .cloned()

@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use vsc_codegen::chain::planar_chain;
-use vsc_codegen::spec::{BinaryOp, Expr, PlantSpec};
+use vsc_codegen::spec::{BinaryOp, Dynamics, Expr, PlantSpec};
 
 /// The value of `e` with the names bound by `env`.
 fn eval(e: &Expr, env: &BTreeMap<String, f64>) -> f64 {
@@ -185,7 +185,10 @@ fn chain_inertia_and_bias_are_the_lagrangian_of_the_forward_kinematics() {
                 .iter()
                 .flatten()
                 .fold(1.0_f64, |s, v| s.max(v.abs()));
-            for (i, row) in spec.inertia.value.iter().enumerate() {
+            let Dynamics::Matrices { inertia, bias } = &spec.dynamics else {
+                panic!("the chain builder writes M and F out");
+            };
+            for (i, row) in inertia.value.iter().enumerate() {
                 for (j, entry) in row.iter().enumerate() {
                     let what = format!("n = {n}: M[{i}][{j}]");
                     assert_near(eval(&entry.expr, &env), expected[i][j], scale, 1e-12, &what);
@@ -193,7 +196,7 @@ fn chain_inertia_and_bias_are_the_lagrangian_of_the_forward_kinematics() {
             }
             let expected = state.bias();
             let scale = expected.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
-            for (i, entry) in spec.bias.value.iter().enumerate() {
+            for (i, entry) in bias.value.iter().enumerate() {
                 let what = format!("n = {n}: F[{i}]");
                 assert_near(eval(&entry.expr, &env), expected[i], scale, 1e-7, &what);
             }

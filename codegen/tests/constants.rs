@@ -1,15 +1,14 @@
 //! The named constants of `codegen/src/functions.rs`: `PI` and `E` are their values
 //! unless the declaration names a coordinate, velocity or parameter so.
 
-use vsc_codegen::spec::Expr;
+use vsc_codegen::spec::{Dynamics, Expr};
 
 fn bias(declaration: proc_macro2::TokenStream) -> Vec<Expr> {
     let spec = vsc_codegen::parse(declaration).expect("the declaration parses");
-    spec.bias
-        .value
-        .into_iter()
-        .map(|entry| entry.expr)
-        .collect()
+    let Dynamics::Matrices { bias, .. } = spec.dynamics else {
+        panic!("the declaration writes M and F out");
+    };
+    bias.value.into_iter().map(|entry| entry.expr).collect()
 }
 
 #[test]

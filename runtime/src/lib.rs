@@ -24,6 +24,7 @@ mod raw;
 mod real;
 #[cfg(feature = "reference")]
 pub mod reference;
+pub mod robot;
 #[cfg(feature = "sim")]
 pub mod sim;
 
@@ -35,7 +36,7 @@ pub use control::{
 pub use nalgebra;
 pub use parameters::Parameters;
 pub use plant::{Plant, TransformedPlant};
-pub use raw::{ModelScalar, RawModel, RawTangent};
+pub use raw::{DynamicsReader, ModelScalar, RawEnergies, RawMatrices, RawModel, RawTangent};
 pub use real::Real;
 
 /// Items the generated code names. Not part of the public interface.

@@ -98,15 +98,47 @@ macro_rules! impl_model_scalar_for_real {
 
 impl_model_scalar_for_real!(f32, f64);
 
-/// The declared model `M(q)`, `F(q, q')`, `φ(q)` (eq. 1-2) as the user wrote it,
-/// with the parameters taken from `self`.
+/// The declared model, `φ(q)` (eq. 2) and the dynamics of eq. (1) in the form the user
+/// declared them, with the parameters taken from `self`.
 pub trait RawModel<const N: usize, const M: usize> {
+    /// The declared constraint.
+    fn raw_constraint<S: ModelScalar>(&self, q: [S; N]) -> [S; M];
+
+    /// Hands the declared dynamics to `reader`: [`DynamicsReader::matrices`] for a
+    /// plant declared with `inertia` and `bias`, [`DynamicsReader::energies`] for one
+    /// declared by its energies (`kinetic`, `potential`, `forces`) or a URDF.
+    fn read_dynamics<D: DynamicsReader<N>>(&self, reader: D) -> D::Output;
+}
+
+/// Dynamics declared as `M(q)` and `F(q, q')` (eq. 1): `inertia` and `bias`.
+pub trait RawMatrices<const N: usize> {
     /// The declared inertia, row by row.
     fn raw_inertia<S: ModelScalar>(&self, q: [S; N]) -> [[S; N]; N];
     /// The declared bias.
     fn raw_bias<S: ModelScalar>(&self, q: [S; N], qd: [S; N]) -> [S; N];
-    /// The declared constraint.
-    fn raw_constraint<S: ModelScalar>(&self, q: [S; N]) -> [S; M];
+}
+
+/// Dynamics declared by their energies, from which Lagrange's equations give eq. (1):
+/// `M = ∂²T/∂q'²` and `F = (∂²T/∂q'∂q) q' − ∂T/∂q + ∂V/∂q − Q`.
+pub trait RawEnergies<const N: usize> {
+    /// The kinetic energy `T(q, q')`, quadratic in `q'`.
+    fn raw_kinetic<S: ModelScalar>(&self, q: [S; N], qd: [S; N]) -> S;
+    /// The potential energy `V(q)`.
+    fn raw_potential<S: ModelScalar>(&self, q: [S; N]) -> S;
+    /// The non-conservative generalized forces `Q(q, q')` (zero when none are
+    /// declared).
+    fn raw_forces<S: ModelScalar>(&self, q: [S; N], qd: [S; N]) -> [S; N];
+}
+
+/// Something computed from a plant's declared dynamics, whichever form they were
+/// declared in (the visitor of [`RawModel::read_dynamics`]).
+pub trait DynamicsReader<const N: usize> {
+    /// What the reader computes.
+    type Output;
+    /// From `M` and `F` as declared.
+    fn matrices<D: RawMatrices<N> + ?Sized>(self, dynamics: &D) -> Self::Output;
+    /// From `T`, `V` and `Q` as declared.
+    fn energies<D: RawEnergies<N> + ?Sized>(self, dynamics: &D) -> Self::Output;
 }
 
 /// The declared free coordinates `X2(q)` of the transformed model (eq. 8-12).

@@ -26,12 +26,12 @@
 //! ```
 //! use vsc_runtime::nalgebra::{SMatrix, SVector};
 //! use vsc_runtime::reference::Reference;
-//! use vsc_runtime::{ModelScalar, Plant, RawModel};
+//! use vsc_runtime::{DynamicsReader, ModelScalar, Plant, RawMatrices, RawModel};
 //!
 //! /// A unit point mass on the unit circle.
 //! struct Circle;
 //!
-//! impl RawModel<2, 1> for Circle {
+//! impl RawMatrices<2> for Circle {
 //!     fn raw_inertia<S: ModelScalar>(&self, _q: [S; 2]) -> [[S; 2]; 2] {
 //!         let (one, zero) = (S::from_f64(1.0), S::from_f64(0.0));
 //!         [[one, zero], [zero, one]]
@@ -39,8 +39,14 @@
 //!     fn raw_bias<S: ModelScalar>(&self, _q: [S; 2], _qd: [S; 2]) -> [S; 2] {
 //!         [S::from_f64(0.0); 2]
 //!     }
+//! }
+//!
+//! impl RawModel<2, 1> for Circle {
 //!     fn raw_constraint<S: ModelScalar>(&self, q: [S; 2]) -> [S; 1] {
 //!         [q[0] * q[0] + q[1] * q[1] - S::from_f64(1.0)]
+//!     }
+//!     fn read_dynamics<D: DynamicsReader<2>>(&self, reader: D) -> D::Output {
+//!         reader.matrices(self)
 //!     }
 //! }
 //!
@@ -53,6 +59,7 @@
 //! assert!((plant.jacobian_dot_qdot(&q, &qd)[0] - 2.0).abs() < 1e-15);
 //! ```
 
+mod dynamics;
 mod laws;
 mod scalar;
 mod svd;
@@ -206,15 +213,17 @@ impl<Pl, const N: usize, const M: usize> Plant<f64, N, M> for Reference<'_, Pl>
 where
     Pl: RawModel<N, M> + ?Sized,
 {
-    /// The declared `M(q)`, eq. (1), evaluated on `f64`.
+    /// `M(q)`, eq. (1): the declared one evaluated on `f64`, or `∂²T/∂q'²` of the
+    /// declared energies by automatic differentiation.
     fn inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let rows = self.0.raw_inertia(array(q));
-        SMatrix::from_fn(|i, j| rows[i][j])
+        self.0.read_dynamics(dynamics::InertiaAt(q))
     }
 
-    /// The declared `F(q, q')`, eq. (1), evaluated on `f64`.
+    /// `F(q, q')`, eq. (1): the declared one evaluated on `f64`, or Lagrange's
+    /// `(∂²T/∂q'∂q) q' − ∂T/∂q + ∂V/∂q − Q` of the declared energies by automatic
+    /// differentiation.
     fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        SVector::from(self.0.raw_bias(array(q), array(qd)))
+        self.0.read_dynamics(dynamics::BiasAt(q, qd))
     }
 
     /// The declared `φ(q)`, eq. (2), evaluated on `f64`.

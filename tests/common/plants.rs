@@ -108,3 +108,64 @@ vsc::plant! {
         tangent: [l1 * q1.cos() + l2 * (q1 + q2).cos() + l3 * (q1 + q2 + q3).cos()],
     }
 }
+
+// The two arms above declared by their energies instead: point masses at the link
+// ends, T = Σ ½ mᵢ |ṗᵢ|², V = g Σ mᵢ yᵢ. vsc derives M and F (Lagrange's equations);
+// tests/energies.rs holds them to the hand-written (SymPy) M and F.
+vsc::plant! {
+    /// [`WallArm`] declared by its kinetic and potential energy.
+    pub struct WallArmEnergies {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { m1: 1.0, m2: 1.0, l1: 1.0, l2: 1.0, g: 9.81, d: 1.2 },
+        definitions: {
+            vx1: -l1 * q1.sin() * dq1,
+            vy1: l1 * q1.cos() * dq1,
+            vx2: vx1 - l2 * (q1 + q2).sin() * (dq1 + dq2),
+            vy2: vy1 + l2 * (q1 + q2).cos() * (dq1 + dq2),
+            y1: l1 * q1.sin(),
+            y2: y1 + l2 * (q1 + q2).sin(),
+        },
+        kinetic: 0.5 * m1 * (vx1.powi(2) + vy1.powi(2)) + 0.5 * m2 * (vx2.powi(2) + vy2.powi(2)),
+        potential: g * (m1 * y1 + m2 * y2),
+        constraint: [l1 * q1.cos() + l2 * (q1 + q2).cos() - d],
+        tangent: [y2],
+    }
+}
+
+vsc::plant! {
+    /// [`PlanarArm3`] declared by its kinetic and potential energy.
+    pub struct PlanarArm3Energies {
+        coordinates: [q1, q2, q3],
+        velocities: [dq1, dq2, dq3],
+        parameters: {
+            m1: 1.0,
+            m2: 1.0,
+            m3: 0.5,
+            l1: 1.0,
+            l2: 0.8,
+            l3: 0.3,
+            g: 9.81,
+            h: 0.9,
+            theta: 0.0
+        },
+        definitions: {
+            vx1: -l1 * q1.sin() * dq1,
+            vy1: l1 * q1.cos() * dq1,
+            vx2: vx1 - l2 * (q1 + q2).sin() * (dq1 + dq2),
+            vy2: vy1 + l2 * (q1 + q2).cos() * (dq1 + dq2),
+            vx3: vx2 - l3 * (q1 + q2 + q3).sin() * (dq1 + dq2 + dq3),
+            vy3: vy2 + l3 * (q1 + q2 + q3).cos() * (dq1 + dq2 + dq3),
+            x3: l1 * q1.cos() + l2 * (q1 + q2).cos() + l3 * (q1 + q2 + q3).cos(),
+            y1: l1 * q1.sin(),
+            y2: y1 + l2 * (q1 + q2).sin(),
+            y3: y2 + l3 * (q1 + q2 + q3).sin(),
+        },
+        kinetic: 0.5 * m1 * (vx1.powi(2) + vy1.powi(2))
+            + 0.5 * m2 * (vx2.powi(2) + vy2.powi(2))
+            + 0.5 * m3 * (vx3.powi(2) + vy3.powi(2)),
+        potential: g * (m1 * y1 + m2 * y2 + m3 * y3),
+        constraint: [y3 - h, q1 + q2 + q3 - theta],
+        tangent: [x3],
+    }
+}

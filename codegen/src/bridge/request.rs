@@ -3,10 +3,10 @@
 use serde_json::{Value, json};
 
 use crate::items::Item;
-use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
+use crate::spec::{BinaryOp, Dynamics, Entry, Expr, Joint, PlantSpec};
 
 /// Protocol version, bumped on any incompatible change of docs/BRIDGE.md.
-const PROTOCOL: u32 = 2;
+const PROTOCOL: u32 = 3;
 
 /// The JSON request for deriving `items` of `spec`. Its text is also the cache key's
 /// main ingredient, so it is serialized deterministically (serde_json's maps are
@@ -21,12 +21,55 @@ pub fn request(spec: &PlantSpec, items: &[&Item]) -> Value {
         "parameters": spec.parameters.value.iter()
             .map(|p| json!({"name": p.name.to_string(), "nominal": p.nominal}))
             .collect::<Vec<_>>(),
-        "inertia": spec.inertia.value.iter().map(|row| entries(row)).collect::<Vec<_>>(),
-        "bias": entries(&spec.bias.value),
+        "dynamics": dynamics(spec),
         "constraint": entries(&spec.constraint.value),
         "tangent": spec.tangent.as_ref().map(|t| entries(&t.value)),
         "functions": items.iter().map(|item| function(spec, item)).collect::<Vec<_>>(),
     })
+}
+
+/// The dynamics as declared: `{"inertia", "bias"}` or `{"kinetic", "potential",
+/// "forces"}` (docs/BRIDGE.md).
+fn dynamics(spec: &PlantSpec) -> Value {
+    let entries = |list: &[Entry]| list.iter().map(|e| expr(&e.expr)).collect::<Vec<_>>();
+    match &spec.dynamics {
+        Dynamics::Matrices { inertia, bias } => json!({
+            "inertia": inertia.value.iter().map(|row| entries(row)).collect::<Vec<_>>(),
+            "bias": entries(&bias.value),
+        }),
+        Dynamics::Energies {
+            kinetic,
+            potential,
+            forces,
+        } => json!({
+            "kinetic": expr(&kinetic.value.expr),
+            "potential": expr(&potential.value.expr),
+            "forces": forces.as_ref().map(|f| entries(&f.value)),
+        }),
+        Dynamics::Robot {
+            robot,
+            gravity,
+            forces,
+        } => json!({
+            "robot": robot.value.bodies.iter().enumerate().map(|(index, body)| json!({
+                "name": body.name,
+                "parent": body.parent,
+                "joint": match body.joint {
+                    Joint::Fixed => json!({"type": "fixed"}),
+                    Joint::Revolute(k) => json!({"type": "revolute", "coordinate": k}),
+                    Joint::Prismatic(k) => json!({"type": "prismatic", "coordinate": k}),
+                },
+                "rotation": body.origin.rotation,
+                "translation": body.origin.translation,
+                "axis": body.axis,
+                "mass": body.inertial.map(|_| robot.value.mass_parameter(index)),
+                "com": body.inertial.map_or([0.0; 3], |i| i.com),
+                "inertia": body.inertial.map_or([[0.0; 3]; 3], |i| i.inertia),
+            })).collect::<Vec<_>>(),
+            "gravity": gravity,
+            "forces": forces.as_ref().map(|f| entries(&f.value)),
+        }),
+    }
 }
 
 /// One requested function, from its catalogue row: its name, and its inputs and
@@ -60,6 +103,8 @@ fn expr(e: &Expr) -> Value {
     match e {
         Expr::Literal(v) => json!({ "lit": v }),
         Expr::Name(name) => json!({ "var": name.to_string() }),
+        // `link.x`: a name no declaration can use, bound by the bridge to the frame.
+        Expr::Frame(link, component) => json!({ "var": format!("{link}.{}", component.name()) }),
         Expr::Neg(a) => op("neg", &[a]),
         Expr::Binary(bin, a, b) => {
             let name = match bin {

@@ -9,23 +9,73 @@ use quote::{format_ident, quote};
 use super::constants::literal;
 use super::method::temp;
 use super::{count, tuple};
-use crate::spec::{BinaryOp, Entry, Expr, PlantSpec};
+use crate::spec::{
+    BinaryOp, Dynamics, Entry, Expr, Field, FrameComponent, Joint, PlantSpec, Robot,
+};
 
-/// The `RawModel` impl: the declared expressions, generic over the scalar.
+/// The `RawModel` impl and the impl of the dynamics' form (`RawMatrices` or
+/// `RawEnergies`): the declared expressions, generic over the scalar.
 pub(super) fn raw_model(spec: &PlantSpec) -> TokenStream {
     let name = &spec.name;
     let (n, m) = (count(spec.n()), count(spec.m()));
-    let inertia_entries: Vec<&Entry> = spec.inertia.value.iter().flatten().collect();
-    let inertia_bindings = raw_bindings(spec, &inertia_entries, false);
-    let (inertia_values, inertia_names) = raw_entries(&inertia_entries);
-    let rows = inertia_names
-        .chunks(spec.n().max(1))
-        .map(|row| quote!([#(#row),*]));
-    let bias = raw_vector(spec, &spec.bias.value, true);
     let constraint = raw_vector(spec, &spec.constraint.value, false);
+    let (form, reader) = match &spec.dynamics {
+        Dynamics::Matrices { inertia, bias } => {
+            (raw_matrices(spec, inertia, bias), quote!(matrices))
+        }
+        Dynamics::Energies {
+            kinetic,
+            potential,
+            forces,
+        } => (
+            raw_energies(spec, &kinetic.value, &potential.value, forces.as_ref()),
+            quote!(energies),
+        ),
+        Dynamics::Robot {
+            robot,
+            gravity,
+            forces,
+        } => (
+            raw_robot(spec, &robot.value, *gravity, forces.as_ref()),
+            quote!(energies),
+        ),
+    };
     quote! {
         #[automatically_derived]
         impl<R: ::vsc::Real> ::vsc::RawModel<#n, #m> for #name<R> {
+            #[inline]
+            fn raw_constraint<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [S; #m] {
+                #constraint
+            }
+
+            #[inline]
+            fn read_dynamics<D: ::vsc::DynamicsReader<#n>>(&self, reader: D) -> D::Output {
+                reader.#reader(self)
+            }
+        }
+
+        #form
+    }
+}
+
+/// The `RawMatrices` impl: `inertia` and `bias` as declared.
+fn raw_matrices(
+    spec: &PlantSpec,
+    inertia: &Field<Vec<Vec<Entry>>>,
+    bias: &Field<Vec<Entry>>,
+) -> TokenStream {
+    let name = &spec.name;
+    let n = count(spec.n());
+    let inertia_entries: Vec<&Entry> = inertia.value.iter().flatten().collect();
+    let inertia_bindings = raw_bindings(spec, &inertia_entries, false);
+    let (inertia_values, inertia_names) = raw_entries(spec, &inertia_entries);
+    let rows = inertia_names
+        .chunks(spec.n().max(1))
+        .map(|row| quote!([#(#row),*]));
+    let bias = raw_vector(spec, &bias.value, true);
+    quote! {
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::RawMatrices<#n> for #name<R> {
             #[inline]
             fn raw_inertia<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [[S; #n]; #n] {
                 #inertia_bindings
@@ -37,12 +87,172 @@ pub(super) fn raw_model(spec: &PlantSpec) -> TokenStream {
             fn raw_bias<S: ::vsc::ModelScalar>(&self, q: [S; #n], qd: [S; #n]) -> [S; #n] {
                 #bias
             }
+        }
+    }
+}
+
+/// The `RawEnergies` impl: `kinetic`, `potential` and `forces` as declared.
+fn raw_energies(
+    spec: &PlantSpec,
+    kinetic: &Entry,
+    potential: &Entry,
+    forces: Option<&Field<Vec<Entry>>>,
+) -> TokenStream {
+    let name = &spec.name;
+    let n = count(spec.n());
+    let kinetic = raw_scalar(spec, kinetic, true);
+    let potential = raw_scalar(spec, potential, false);
+    let forces = raw_forces(spec, forces);
+    quote! {
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::RawEnergies<#n> for #name<R> {
+            #[inline]
+            fn raw_kinetic<S: ::vsc::ModelScalar>(&self, q: [S; #n], qd: [S; #n]) -> S {
+                #kinetic
+            }
 
             #[inline]
-            fn raw_constraint<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> [S; #m] {
-                #constraint
+            fn raw_potential<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> S {
+                #potential
+            }
+
+            #[inline]
+            fn raw_forces<S: ::vsc::ModelScalar>(&self, q: [S; #n], qd: [S; #n]) -> [S; #n] {
+                #forces
             }
         }
+    }
+}
+
+/// The body of `raw_forces`: the declared `forces`, or zero.
+fn raw_forces(spec: &PlantSpec, forces: Option<&Field<Vec<Entry>>>) -> TokenStream {
+    let n = count(spec.n());
+    match forces {
+        Some(forces) => raw_vector(spec, &forces.value, true),
+        None => quote!([S::from_f64(0.0); #n]),
+    }
+}
+
+/// The `RawEnergies` impl of a URDF plant: the energies of its kinematic tree
+/// (`vsc::robot`), which the plant carries as the table `URDF_BODIES`, and the
+/// declared `forces`.
+fn raw_robot(
+    spec: &PlantSpec,
+    robot: &Robot,
+    gravity: [f64; 3],
+    forces: Option<&Field<Vec<Entry>>>,
+) -> TokenStream {
+    let name = &spec.name;
+    let n = count(spec.n());
+    let b = count(robot.bodies.len());
+    let vector = |v: &[f64; 3]| {
+        let v = v.map(literal);
+        quote!([#(#v),*])
+    };
+    let matrix = |m: &[[f64; 3]; 3]| {
+        let rows = m.iter().map(vector);
+        quote!([#(#rows),*])
+    };
+    let bodies = robot.bodies.iter().map(|body| {
+        let parent = match body.parent {
+            Some(p) => {
+                let p = count(p);
+                quote!(Some(#p))
+            }
+            None => quote!(None),
+        };
+        let joint = match body.joint {
+            Joint::Fixed => quote!(::vsc::robot::Joint::Fixed),
+            Joint::Revolute(k) => {
+                let k = count(k);
+                quote!(::vsc::robot::Joint::Revolute(#k))
+            }
+            Joint::Prismatic(k) => {
+                let k = count(k);
+                quote!(::vsc::robot::Joint::Prismatic(#k))
+            }
+        };
+        let (rotation, translation, axis) = (
+            matrix(&body.origin.rotation),
+            vector(&body.origin.translation),
+            vector(&body.axis),
+        );
+        let (com, inertia) = match &body.inertial {
+            Some(i) => (vector(&i.com), matrix(&i.inertia)),
+            None => (vector(&[0.0; 3]), matrix(&[[0.0; 3]; 3])),
+        };
+        let doc = format!(" `{}`", body.name);
+        quote! {
+            #[doc = #doc]
+            ::vsc::robot::Body {
+                parent: #parent,
+                joint: #joint,
+                origin_rotation: #rotation,
+                origin_translation: #translation,
+                axis: #axis,
+                com: #com,
+                inertia: #inertia,
+            }
+        }
+    });
+    let masses = robot.bodies.iter().enumerate().map(|(index, body)| {
+        if body.inertial.is_some() {
+            let mass = format_ident!("{}", robot.mass_parameter(index));
+            quote!(S::from_f64(::vsc::Real::to_f64(self.#mass)))
+        } else {
+            quote!(S::from_f64(0.0))
+        }
+    });
+    let masses = quote!(let masses = [#(#masses),*];);
+    let gravity = vector(&gravity);
+    let forces = raw_forces(spec, forces);
+    let path = robot.path.display().to_string();
+    let doc = format!(
+        " The links of `{}`, root first, each after its parent: the kinematic tree of the raw model.",
+        robot
+            .path
+            .file_name()
+            .map_or_else(|| path.clone(), |f| f.to_string_lossy().into_owned())
+    );
+    quote! {
+        // Cargo rebuilds the declaring crate, and so re-runs the derivation, when the
+        // URDF changes.
+        const _: &[u8] = include_bytes!(#path);
+
+        impl<R: ::vsc::Real> #name<R> {
+            #[doc = #doc]
+            const URDF_BODIES: [::vsc::robot::Body; #b] = [#(#bodies),*];
+        }
+
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::RawEnergies<#n> for #name<R> {
+            #[inline]
+            fn raw_kinetic<S: ::vsc::ModelScalar>(&self, q: [S; #n], qd: [S; #n]) -> S {
+                #masses
+                ::vsc::robot::kinetic_energy(&Self::URDF_BODIES, &masses, &q, &qd)
+            }
+
+            #[inline]
+            fn raw_potential<S: ::vsc::ModelScalar>(&self, q: [S; #n]) -> S {
+                #masses
+                ::vsc::robot::potential_energy(&Self::URDF_BODIES, &masses, #gravity, &q)
+            }
+
+            #[inline]
+            fn raw_forces<S: ::vsc::ModelScalar>(&self, q: [S; #n], qd: [S; #n]) -> [S; #n] {
+                #forces
+            }
+        }
+    }
+}
+
+/// The body of a raw function returning the one expression `entry`.
+fn raw_scalar(spec: &PlantSpec, entry: &Entry, with_velocities: bool) -> TokenStream {
+    let bindings = raw_bindings(spec, &[entry], with_velocities);
+    let value = raw_expr(&entry.expr, spec.dynamics.robot()).0;
+    quote! {
+        #bindings
+        #value
     }
 }
 
@@ -54,7 +264,7 @@ pub(super) fn raw_vector(
 ) -> TokenStream {
     let refs: Vec<&Entry> = entries.iter().collect();
     let bindings = raw_bindings(spec, &refs, with_velocities);
-    let (values, names) = raw_entries(&refs);
+    let (values, names) = raw_entries(spec, &refs);
     quote! {
         #bindings
         #values
@@ -65,18 +275,29 @@ pub(super) fn raw_vector(
 /// One `let w<k> = ...;` per entry and the names, so that the returned array holds
 /// names only: an operator inside an array literal whose tokens span several lines
 /// (as the macro call site does) trips clippy's `possible_missing_comma`.
-fn raw_entries(entries: &[&Entry]) -> (TokenStream, Vec<Ident>) {
+fn raw_entries(spec: &PlantSpec, entries: &[&Entry]) -> (TokenStream, Vec<Ident>) {
+    let robot = spec.dynamics.robot();
     let names: Vec<Ident> = (0..entries.len()).map(temp).collect();
     let values = entries.iter().zip(&names).map(|(entry, name)| {
-        let value = raw_expr(&entry.expr).0;
+        let value = raw_expr(&entry.expr, robot).0;
         quote!(let #name = #value;)
     });
     (quote!(#(#values)*), names)
 }
 
 /// Binds the names `entries` use: coordinates (and velocities) destructured from the
-/// arguments in one `let`, parameters converted to the scalar `S`.
+/// arguments in one `let`, parameters converted to the scalar `S`, and the URDF's
+/// `frames` if any entry reads one.
 fn raw_bindings(spec: &PlantSpec, entries: &[&Entry], with_velocities: bool) -> TokenStream {
+    let mut reads_frames = false;
+    for entry in entries {
+        entry.expr.for_each_frame(&mut |_, _| reads_frames = true);
+    }
+    let frames = if reads_frames {
+        quote!(let frames = ::vsc::robot::frames(&Self::URDF_BODIES, &q);)
+    } else {
+        TokenStream::new()
+    };
     let mut used = BTreeSet::new();
     for entry in entries {
         entry.expr.for_each_name(&mut |name| {
@@ -120,6 +341,7 @@ fn raw_bindings(spec: &PlantSpec, entries: &[&Entry], with_velocities: bool) -> 
             quote!(let #name = S::from_f64(::vsc::Real::to_f64(self.#name));)
         });
     quote! {
+        #frames
         #destructure
         #(#parameters)*
     }
@@ -133,9 +355,9 @@ const UNARY: u8 = 3;
 const POSTFIX: u8 = 4;
 
 /// `e` as Rust over `S: ModelScalar`, with its binding strength.
-fn raw_expr(e: &Expr) -> (TokenStream, u8) {
+fn raw_expr(e: &Expr, robot: Option<&Robot>) -> (TokenStream, u8) {
     let at_least = |e: &Expr, strength: u8| {
-        let (tokens, s) = raw_expr(e);
+        let (tokens, s) = raw_expr(e, robot);
         if s >= strength {
             tokens
         } else {
@@ -148,6 +370,24 @@ fn raw_expr(e: &Expr) -> (TokenStream, u8) {
             (quote!(S::from_f64(#value)), POSTFIX)
         }
         Expr::Name(name) => (quote!(#name), POSTFIX),
+        Expr::Frame(link, component) => {
+            let body = count(
+                robot
+                    .and_then(|r| r.body(&link.to_string()))
+                    .expect("check() resolved every frame to a link of the URDF"),
+            );
+            let entry = match component {
+                FrameComponent::Position(k) => {
+                    let k = count(*k);
+                    quote!(translation[#k])
+                }
+                FrameComponent::Rotation(i, j) => {
+                    let (i, j) = (count(*i), count(*j));
+                    quote!(rotation[#i][#j])
+                }
+            };
+            (quote!(frames[#body].#entry), POSTFIX)
+        }
         Expr::Neg(a) => {
             let a = at_least(a, UNARY);
             (quote!(-#a), UNARY)
@@ -170,12 +410,12 @@ fn raw_expr(e: &Expr) -> (TokenStream, u8) {
         }
         Expr::Powf(a, b) => {
             let a = at_least(a, POSTFIX);
-            let b = raw_expr(b).0;
+            let b = raw_expr(b, robot).0;
             (quote!(#a.powf(#b)), POSTFIX)
         }
         Expr::Call(function, args) => {
             let receiver = at_least(&args[0], POSTFIX);
-            let rest = args[1..].iter().map(|a| raw_expr(a).0);
+            let rest = args[1..].iter().map(|a| raw_expr(a, robot).0);
             let method = format_ident!("{}", function.name);
             (quote!(#receiver.#method(#(#rest),*)), POSTFIX)
         }

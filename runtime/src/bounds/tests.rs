@@ -5,7 +5,7 @@ use nalgebra::{SMatrix, SVector, Vector2};
 
 use super::*;
 use crate::reference::Reference;
-use crate::{ModelScalar, RawModel, RawTangent};
+use crate::{DynamicsReader, ModelScalar, RawMatrices, RawModel, RawTangent};
 
 // ---------------------------------------------------------------------------------
 // The plants: raw models behind the numeric reference, with parameters.
@@ -90,7 +90,7 @@ const NOMINAL: Paper = Declared(PaperRaw {
     gamma: 1.0,
 });
 
-impl RawModel<2, 1> for PaperRaw {
+impl RawMatrices<2> for PaperRaw {
     fn raw_inertia<S: ModelScalar>(&self, _q: [S; 2]) -> [[S; 2]; 2] {
         let zero = S::from_f64(0.0);
         [
@@ -104,8 +104,14 @@ impl RawModel<2, 1> for PaperRaw {
             -S::from_f64(80.0 * self.gamma) * q[1].powi(2) * qd[1],
         ]
     }
+}
+
+impl RawModel<2, 1> for PaperRaw {
     fn raw_constraint<S: ModelScalar>(&self, q: [S; 2]) -> [S; 1] {
         [q[0] - q[1].powi(2)]
+    }
+    fn read_dynamics<D: DynamicsReader<2>>(&self, reader: D) -> D::Output {
+        reader.matrices(self)
     }
 }
 
@@ -149,7 +155,7 @@ const WALL_ARM: WallArm = Declared(WallArmRaw {
     d: 1.2,
 });
 
-impl RawModel<2, 1> for WallArmRaw {
+impl RawMatrices<2> for WallArmRaw {
     fn raw_inertia<S: ModelScalar>(&self, q: [S; 2]) -> [[S; 2]; 2] {
         let c = |x: f64| S::from_f64(x);
         let (m1, m2, l1, l2) = (self.m1, self.m2, self.l1, self.l2);
@@ -173,9 +179,15 @@ impl RawModel<2, 1> for WallArmRaw {
             c(l2 * m2) * (c(l1) * qd[0].powi(2) * q[1].sin() + c(g) * (q[0] + q[1]).cos()),
         ]
     }
+}
+
+impl RawModel<2, 1> for WallArmRaw {
     fn raw_constraint<S: ModelScalar>(&self, q: [S; 2]) -> [S; 1] {
         let c = |x: f64| S::from_f64(x);
         [c(self.l1) * q[0].cos() + c(self.l2) * (q[0] + q[1]).cos() - c(self.d)]
+    }
+    fn read_dynamics<D: DynamicsReader<2>>(&self, reader: D) -> D::Output {
+        reader.matrices(self)
     }
 }
 

@@ -9,7 +9,9 @@
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, Scalar};
-use num_dual::{Derivative, Dual, Dual2, Dual2Vec, DualNum, DualStruct, DualVec, HyperDual};
+use num_dual::{
+    Derivative, Dual, Dual2, Dual2Vec, DualNum, DualStruct, DualVec, HyperDual, HyperDualVec,
+};
 
 use crate::ModelScalar;
 
@@ -79,6 +81,18 @@ impl<T: AllZero + Scalar, const K: usize> AllZero for Dual2Vec<T, Const<K>> {
     #[inline]
     fn all_zero(&self) -> bool {
         self.re.all_zero() && self.v1.all_zero() && self.v2.all_zero()
+    }
+}
+
+impl<T: AllZero + Scalar, const K: usize, const L: usize> AllZero
+    for HyperDualVec<T, Const<K>, Const<L>>
+{
+    #[inline]
+    fn all_zero(&self) -> bool {
+        self.re.all_zero()
+            && self.eps1.all_zero()
+            && self.eps2.all_zero()
+            && self.eps1eps2.all_zero()
     }
 }
 
@@ -209,6 +223,13 @@ where
 }
 
 impl<T, const K: usize> ModelScalar for Dual2Vec<T, Const<K>>
+where
+    T: DualNum<Primitive = f64> + Copy + AllZero,
+{
+    model_scalar_via_dual_num!();
+}
+
+impl<T, const K: usize, const L: usize> ModelScalar for HyperDualVec<T, Const<K>, Const<L>>
 where
     T: DualNum<Primitive = f64> + Copy + AllZero,
 {

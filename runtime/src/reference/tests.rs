@@ -7,7 +7,9 @@ use proptest::prelude::*;
 
 use super::svd::JacobiSvd;
 use super::{PINV_RELATIVE_TOLERANCE, Reference};
-use crate::{ModelScalar, Plant, RawModel, RawTangent, TransformedPlant};
+use crate::{
+    DynamicsReader, ModelScalar, Plant, RawMatrices, RawModel, RawTangent, TransformedPlant,
+};
 
 /// The relative tolerance of every comparison.
 const REL: f64 = 1e-12;
@@ -79,7 +81,7 @@ pub(super) struct Paper {
     pub(super) gamma: f64,
 }
 
-impl RawModel<2, 1> for Paper {
+impl RawMatrices<2> for Paper {
     fn raw_inertia<S: ModelScalar>(&self, _q: [S; 2]) -> [[S; 2]; 2] {
         let zero = S::from_f64(0.0);
         [
@@ -93,8 +95,14 @@ impl RawModel<2, 1> for Paper {
             -S::from_f64(80.0 * self.gamma) * q[1].powi(2) * qd[1],
         ]
     }
+}
+
+impl RawModel<2, 1> for Paper {
     fn raw_constraint<S: ModelScalar>(&self, q: [S; 2]) -> [S; 1] {
         [q[0] - q[1].powi(2)]
+    }
+    fn read_dynamics<D: DynamicsReader<2>>(&self, reader: D) -> D::Output {
+        reader.matrices(self)
     }
 }
 
@@ -109,7 +117,7 @@ impl RawTangent<2, 1, 1> for Paper {
 /// and a bias that uses every operation of [`ModelScalar`].
 pub(super) struct Sphere;
 
-impl RawModel<3, 1> for Sphere {
+impl RawMatrices<3> for Sphere {
     fn raw_inertia<S: ModelScalar>(&self, q: [S; 3]) -> [[S; 3]; 3] {
         let c = |x: f64| S::from_f64(x);
         let m12 = c(0.3) * q[1].cos();
@@ -133,8 +141,14 @@ impl RawModel<3, 1> for Sphere {
                 - c(9.81),
         ]
     }
+}
+
+impl RawModel<3, 1> for Sphere {
     fn raw_constraint<S: ModelScalar>(&self, q: [S; 3]) -> [S; 1] {
         [q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - S::from_f64(1.0)]
+    }
+    fn read_dynamics<D: DynamicsReader<3>>(&self, reader: D) -> D::Output {
+        reader.matrices(self)
     }
 }
 
@@ -148,7 +162,7 @@ impl RawTangent<3, 1, 2> for Sphere {
 /// `X2 = q3`, constant non-diagonal inertia.
 pub(super) struct TwoConstraints;
 
-impl RawModel<3, 2> for TwoConstraints {
+impl RawMatrices<3> for TwoConstraints {
     fn raw_inertia<S: ModelScalar>(&self, _q: [S; 3]) -> [[S; 3]; 3] {
         let c = |x: f64| S::from_f64(x);
         [
@@ -161,11 +175,17 @@ impl RawModel<3, 2> for TwoConstraints {
         let c = |x: f64| S::from_f64(x);
         [q[1] * qd[2], c(-2.0) * qd[0] * qd[1], c(9.81) + q[0]]
     }
+}
+
+impl RawModel<3, 2> for TwoConstraints {
     fn raw_constraint<S: ModelScalar>(&self, q: [S; 3]) -> [S; 2] {
         [
             q[0] + q[1] + q[2] - S::from_f64(1.0),
             q[0] * q[1] - q[2].powi(2),
         ]
+    }
+    fn read_dynamics<D: DynamicsReader<3>>(&self, reader: D) -> D::Output {
+        reader.matrices(self)
     }
 }
 
