@@ -269,7 +269,8 @@ def expr_list(request, key, length):
 
 def about_axis(axis, angle):
     """The rotation by `angle` about the unit `axis`: I + sin K + (1 - cos) K^2, K = [axis]x."""
-    k = ca.DM([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    x, y, z = (float(a) for a in axis)
+    k = ca.DM([[0, -z, y], [z, 0, -x], [-y, x, 0]])
     return ca.DM.eye(3) + ca.sin(angle) * k + (1 - ca.cos(angle)) * ca.mtimes(k, k)
 
 
@@ -378,12 +379,11 @@ class Plant:
                 rotation, translation = frames[b["parent"]]
             translation = translation + ca.mtimes(rotation, ca.DM(b["translation"]))
             rotation = ca.mtimes(rotation, ca.DM(b["rotation"]))
-            axis = ca.DM(b["axis"])
             joint = b["joint"]
             if joint["type"] == "revolute":
-                rotation = ca.mtimes(rotation, about_axis(axis, self.q[joint["coordinate"]]))
+                rotation = ca.mtimes(rotation, about_axis(b["axis"], self.q[joint["coordinate"]]))
             elif joint["type"] == "prismatic":
-                translation = translation + ca.mtimes(rotation, axis) * self.q[joint["coordinate"]]
+                translation = translation + ca.mtimes(rotation, ca.DM(b["axis"])) * self.q[joint["coordinate"]]
             frames.append((rotation, translation))
             for k, name in enumerate("xyz"):
                 symbols[f"{b['name']}.{name}"] = translation[k]
