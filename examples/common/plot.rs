@@ -55,8 +55,9 @@ pub struct Curve {
     pub may_clip: bool,
 }
 
-/// One signal of a sample, plotted over time.
-pub type Signal = fn(&Sample<2, 1>) -> f64;
+/// One signal of a sample of a plant with `N` coordinates and `M` constraints (by
+/// default the paper's two and one), plotted over time.
+pub type Signal<const N: usize = 2, const M: usize = 1> = fn(&Sample<N, M>) -> f64;
 
 /// The computed torque controller's colour.
 pub const CTC_COLOR: RGBColor = RGBColor(214, 39, 40);
@@ -67,10 +68,10 @@ pub const VSC_COLOR: RGBColor = RGBColor(31, 119, 180);
 impl Curve {
     /// `signal` over one run, solid; the legend names where the run diverged if it
     /// did. A curve that `may_clip` leaves the axis rather than squash the others.
-    pub fn of_run(
+    pub fn of_run<const N: usize, const M: usize>(
         name: &str,
-        run: &Run<2, 1>,
-        signal: Signal,
+        run: &Run<N, M>,
+        signal: Signal<N, M>,
         color: RGBColor,
         may_clip: bool,
     ) -> Self {

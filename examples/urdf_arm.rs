@@ -1,0 +1,364 @@
+//! A 6-joint arm declared by its URDF holds its tool flat on a table, pressing with
+//! 10 N, while the tool traces a circle on the table: variable structure control of
+//! the transformed model (Theorem 2 with the integral surface, eq. 43-47) with masses
+//! 30 % off, run as a 1 kHz digital controller with the sampled force loop, against
+//! the computed torque controller (eq. 59) on the same loop.
+//!
+//! ```text
+//! cargo run --release --example urdf_arm
+//! ```
+//!
+//! The arm is `tests/urdf/arm6.urdf` (the robot the tests hold to Pinocchio). Its
+//! tool's origin stays on the plane z = 0.3 m with the tool pointing straight down
+//! (three constraints: `tool.z − 0.3`, `tool.r02`, `tool.r12`); the free coordinates
+//! are the tool's position on the table and its heading, x2 = (`tool.x`, `tool.y`,
+//! `tool.r10`). Prints the tracking and force errors; writes one CSV per controller and
+//! the figures to `target/vsc-urdf-arm/`.
+
+#[path = "common/csv.rs"]
+mod csv;
+#[path = "common/output.rs"]
+mod output;
+#[path = "common/plot.rs"]
+mod plot;
+#[path = "common/table.rs"]
+mod table;
+
+use std::error::Error;
+use std::f64::consts::PI;
+use std::path::Path;
+
+use vsc::bounds::manifold_point;
+use vsc::nalgebra::{Matrix3, SVector, Vector3, Vector6};
+use vsc::sim::{CtcLaw, InvalidRun, Mode, Options, Run, Sample, TVscLaw, simulate};
+use vsc::{
+    CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
+    TransformedPlant,
+};
+
+use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
+use table::{Table, sci};
+
+vsc::plant! {
+    /// The 6-joint arm of `tests/urdf/arm6.urdf`, its tool flat on the table z = 0.3 m.
+    pub struct Arm6 {
+        urdf: "tests/urdf/arm6.urdf",
+        constraint: [tool.z - 0.3, tool.r02, tool.r12],
+        tangent: [tool.x, tool.y, tool.r10],
+    }
+}
+
+/// The tool's path: a circle of radius RADIUS about CENTER on the table, once in
+/// PERIOD seconds, heading fixed (`r10 = 0`: the tool's x axis in the world's x-z
+/// plane), pressing on the table with FORCE.
+#[derive(Clone, Copy)]
+struct Circle;
+
+impl Circle {
+    const CENTER: [f64; 2] = [0.5, 0.0];
+    const RADIUS: f64 = 0.1;
+    const PERIOD: f64 = 4.0;
+    /// λ₁, the force along +z of the table on the tool (φ₁ = z − 0.3, so Jᵀλ₁ pushes
+    /// the tool up): pressing down with 10 N means the table pushes back with +10 N.
+    /// No moment is asked of the orientation constraints.
+    const FORCE: [f64; 3] = [10.0, 0.0, 0.0];
+}
+
+impl Trajectory<f64, 3, 3> for Circle {
+    fn sample(&self, t: f64) -> ReferenceSample<f64, 3, 3> {
+        let omega = 2.0 * PI / Self::PERIOD;
+        let (sin, cos) = (omega * t).sin_cos();
+        let r = Self::RADIUS;
+        ReferenceSample {
+            position: Vector3::new(Self::CENTER[0] + r * cos, Self::CENTER[1] + r * sin, 0.0),
+            velocity: Vector3::new(-r * omega * sin, r * omega * cos, 0.0),
+            acceleration: Vector3::new(-r * omega * omega * cos, -r * omega * omega * sin, 0.0),
+            force: Vector3::from(Self::FORCE),
+        }
+    }
+}
+
+/// The simulated horizon: once round the circle.
+const T_END: f64 = Circle::PERIOD;
+/// The digital controller's rate, Hz.
+const RATE: f64 = 1000.0;
+/// How much heavier every link of the true arm is than the model says.
+const MASS_ERROR: f64 = 1.3;
+
+/// The sliding surface slope C of eq. (43), 1/s, and CTC's double pole at −C.
+const SLOPE: f64 = 10.0;
+/// The force feedback gain G_f of eq. (35) and (59), both controllers.
+const FORCE_GAIN: f64 = 100.0;
+/// T-VSC's switching bound Ŵ per free coordinate: above the share of the 30 % mass
+/// error in each free coordinate's acceleration (gravity and inertia of the arm; tool
+/// position m/s², heading 1/s²).
+const W_HAT: [f64; 3] = [6.0, 6.0, 20.0];
+
+/// The joint configuration the arm starts from, near the circle's start with the tool
+/// pointing down (from tests/urdf/arm6.urdf's geometry); the start on the manifold is
+/// found from it.
+const GUESS: [f64; 6] = [0.0, 0.7076, 0.3178, 0.0, 0.5454, 0.0];
+
+/// The two controllers compared.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Controller {
+    Ctc,
+    TVsc,
+}
+
+impl Controller {
+    const BOTH: [Self; 2] = [Self::Ctc, Self::TVsc];
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Ctc => "CTC",
+            Self::TVsc => "T-VSC",
+        }
+    }
+
+    fn file(self) -> &'static str {
+        match self {
+            Self::Ctc => "ctc",
+            Self::TVsc => "tvsc",
+        }
+    }
+}
+
+/// The true arm: every link 30 % heavier than the URDF says.
+fn truth() -> Arm6 {
+    let nominal = Arm6::<f64>::default();
+    Arm6 {
+        base_mass: MASS_ERROR * nominal.base_mass,
+        turntable_mass: MASS_ERROR * nominal.turntable_mass,
+        upper_arm_mass: MASS_ERROR * nominal.upper_arm_mass,
+        forearm_mass: MASS_ERROR * nominal.forearm_mass,
+        wrist_a_mass: MASS_ERROR * nominal.wrist_a_mass,
+        wrist_b_mass: MASS_ERROR * nominal.wrist_b_mass,
+        flange_mass: MASS_ERROR * nominal.flange_mass,
+    }
+}
+
+/// The state on the table at the circle's start: q from Newton's method on
+/// `φ(q) = 0, X2(q) = x2_d(0)` from [`GUESS`]; `q' = T [0; x2_d'(0)]` (eq. 11).
+fn initial_state(arm: &Arm6) -> Result<(Vector6<f64>, Vector6<f64>), Box<dyn Error>> {
+    let start = Circle.sample(0.0);
+    let q = manifold_point(arm, &start.position, &Vector6::from(GUESS))
+        .ok_or("no configuration puts the tool at the circle's start")?;
+    let mut xd = SVector::<f64, 6>::zeros();
+    xd.fixed_rows_mut::<3>(3).copy_from(&start.velocity);
+    Ok((q, arm.transform(&q) * xd))
+}
+
+/// One controller, with the nominal arm as its model, on the heavier true arm, at 1 kHz.
+fn run(
+    controller: Controller,
+    q0: &Vector6<f64>,
+    qd0: &Vector6<f64>,
+) -> Result<Run<6, 3>, InvalidRun> {
+    let options = Options {
+        t_end: T_END,
+        mode: Mode::Sampled { rate: RATE },
+        output_step: 0.005,
+        ..Options::default()
+    };
+    let g_f = Matrix3::from_diagonal_element(FORCE_GAIN);
+    match controller {
+        Controller::Ctc => {
+            let law = CtcLaw {
+                plant: Arm6::default(),
+                gains: CtcGains {
+                    g_v: Vector3::repeat(2.0 * SLOPE),
+                    g_d: Vector3::repeat(SLOPE * SLOPE),
+                    g_f,
+                },
+                trajectory: Circle,
+                force_filter: ForceFilter::Deadbeat,
+            };
+            simulate(&truth(), &law, q0, qd0, &options)
+        }
+        Controller::TVsc => {
+            let law = TVscLaw {
+                plant: Arm6::default(),
+                gains: TVscGains {
+                    c: Vector3::repeat(SLOPE),
+                    epsilon1: 0.002,
+                    epsilon2: 1.0,
+                    w_hat: Vector3::from(W_HAT),
+                    g_f,
+                    surface: Surface::Integral,
+                },
+                trajectory: Circle,
+                force_filter: ForceFilter::Deadbeat,
+                model_error: ModelErrorBounds::default(),
+            };
+            simulate(&truth(), &law, q0, qd0, &options)
+        }
+    }
+}
+
+/// The free coordinates x2 = (tool x, tool y, heading r10) of a sample.
+fn x2(s: &Sample<6, 3>) -> Vector3<f64> {
+    Arm6::default().chart(&s.q, &s.qd).0
+}
+
+/// The tool's distance from its place on the circle, m.
+fn path_error(s: &Sample<6, 3>) -> f64 {
+    let e = x2(s) - Circle.sample(s.t).position;
+    e.fixed_rows::<2>(0).norm()
+}
+
+/// The heading error r10 − 0.
+fn heading_error(s: &Sample<6, 3>) -> f64 {
+    x2(s)[2]
+}
+
+/// The pressing force error λ₁ − 10 N.
+fn force_error(s: &Sample<6, 3>) -> f64 {
+    s.lambda[0] - Circle::FORCE[0]
+}
+
+/// The largest joint torque.
+fn largest_torque(s: &Sample<6, 3>) -> f64 {
+    s.u.amax()
+}
+
+/// The table row of one run: the largest errors after the first 0.2 s (the initial
+/// transient of the integral surface) and over the whole run.
+fn row(controller: Controller, run: &Run<6, 3>) -> Vec<String> {
+    let max_after = |f: Signal<6, 3>, after: f64| {
+        run.samples
+            .iter()
+            .filter(|s| s.t >= after)
+            .map(|s| f(s).abs())
+            .fold(0.0, f64::max)
+    };
+    let rms = (run
+        .samples
+        .iter()
+        .map(|s| path_error(s).powi(2))
+        .sum::<f64>()
+        / run.samples.len().max(1) as f64)
+        .sqrt();
+    vec![
+        controller.name().to_owned(),
+        sci(max_after(path_error, 0.0)),
+        sci(max_after(path_error, 0.2)),
+        sci(rms),
+        sci(max_after(heading_error, 0.0)),
+        sci(max_after(force_error, 0.0)),
+        sci(max_after(force_error, 0.2)),
+        sci(max_after(|s| s.lambda[1].abs().max(s.lambda[2].abs()), 0.0)),
+        sci(max_after(largest_torque, 0.0)),
+        run.divergence
+            .as_ref()
+            .map_or_else(|| "no".to_owned(), ToString::to_string),
+    ]
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    output::register_figure_font()?;
+    let dir = output::output_dir("vsc-urdf-arm")?;
+    let (q0, qd0) = initial_state(&Arm6::default())?;
+    let mut table = Table::new(&[
+        "controller",
+        "max|path err| (m)",
+        "t ≥ 0.2 s",
+        "rms",
+        "max|heading|",
+        "max|λ₁−10| (N)",
+        "t ≥ 0.2 s",
+        "max|λ₂|,|λ₃|",
+        "max|u| (N m)",
+        "diverged",
+    ]);
+    let [ctc, vsc] = Controller::BOTH.map(|c| run(c, &q0, &qd0));
+    let (ctc, vsc) = (ctc?, vsc?);
+    for (controller, run) in Controller::BOTH.into_iter().zip([&ctc, &vsc]) {
+        table.push(row(controller, run));
+        csv::write_run(&dir.join(format!("{}.csv", controller.file())), run)?;
+    }
+    draw_figures(&dir, &ctc, &vsc)?;
+    println!(
+        "6-joint arm (tests/urdf/arm6.urdf), tool flat on the table z = 0.3 m pressing \
+         with λ₁ = {} N, tracing a circle of radius {} m about ({}, {}) in {} s; every \
+         link {}% heavier than the model; {RATE} Hz sampled loop, deadbeat force filter; \
+         C = {SLOPE}, G_f = {FORCE_GAIN}, Ŵ = {W_HAT:?}\n",
+        Circle::FORCE[0],
+        Circle::RADIUS,
+        Circle::CENTER[0],
+        Circle::CENTER[1],
+        Circle::PERIOD,
+        ((MASS_ERROR - 1.0) * 100.0).round(),
+    );
+    print!("{table}");
+    println!("\nCSVs and figures in {}", dir.display());
+    Ok(())
+}
+
+/// The tool's x and y, the path error, the pressing force and the largest torque of
+/// the two controllers.
+fn draw_figures(dir: &Path, ctc: &Run<6, 3>, vsc: &Run<6, 3>) -> Result<(), Box<dyn Error>> {
+    let times: Vec<f64> = vsc.samples.iter().map(|s| s.t).collect();
+    let desired = |f: &dyn Fn(f64) -> f64| times.iter().map(|&t| (t, f(t))).collect::<Vec<_>>();
+    let figures: [(&str, &str, &str, Signal<6, 3>, Option<Curve>); 5] = [
+        (
+            "tool-x",
+            "Tool x on the table",
+            "x (m)",
+            |s| x2(s)[0],
+            Some(Curve::desired(
+                "desired x_d",
+                desired(&|t| Circle.sample(t).position[0]),
+            )),
+        ),
+        (
+            "tool-y",
+            "Tool y on the table",
+            "y (m)",
+            |s| x2(s)[1],
+            Some(Curve::desired(
+                "desired y_d",
+                desired(&|t| Circle.sample(t).position[1]),
+            )),
+        ),
+        (
+            "path-error",
+            "Distance from the desired point on the circle",
+            "|(x, y) − (x_d, y_d)| (m)",
+            path_error,
+            None,
+        ),
+        (
+            "force",
+            "Pressing force λ₁",
+            "λ₁ (N)",
+            |s| s.lambda[0],
+            Some(Curve::desired(
+                "desired λ₁ = 10 N",
+                desired(&|_| Circle::FORCE[0]),
+            )),
+        ),
+        (
+            "torque",
+            "Largest joint torque",
+            "max |u_i| (N m)",
+            largest_torque,
+            None,
+        ),
+    ];
+    for (file, title, y_label, signal, reference) in figures {
+        let mut curves = vec![
+            Curve::of_run(Controller::Ctc.name(), ctc, signal, CTC_COLOR, true),
+            Curve::of_run(Controller::TVsc.name(), vsc, signal, VSC_COLOR, false),
+        ];
+        curves.extend(reference);
+        let figure = Figure {
+            title: title.to_owned(),
+            t_range: 0.0..T_END,
+            y_label: y_label.to_owned(),
+            curves,
+        };
+        figure.save(&dir.join(format!("{file}.png")))?;
+    }
+    Ok(())
+}
