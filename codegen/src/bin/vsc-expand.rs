@@ -45,6 +45,21 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    // `urdf:` paths are relative to the declaring crate, as under cargo: the nearest
+    // directory above the file with a Cargo.toml.
+    let crate_dir = std::path::Path::new(&path)
+        .canonicalize()
+        .ok()
+        .and_then(|file| {
+            file.ancestors()
+                .skip(1)
+                .find(|dir| dir.join("Cargo.toml").is_file())
+                .map(std::path::Path::to_path_buf)
+        });
+    if let Some(dir) = crate_dir {
+        // SAFETY: single-threaded here; nothing else reads the environment yet.
+        unsafe { std::env::set_var("CARGO_MANIFEST_DIR", dir) };
+    }
     let file = match syn::parse_file(&source) {
         Ok(file) => file,
         Err(error) => {
@@ -118,15 +133,17 @@ fn print_stats(spec: &vsc_codegen::PlantSpec, settings: &vsc_codegen::Settings) 
     match vsc_codegen::derive(spec, settings) {
         Ok(programs) => {
             println!(
-                "  {:<22} {:>10} {:>14}",
-                "function", "operations", "emitted bytes"
+                "  {:<22} {:>10} {:>7} {:>14}",
+                "function", "operations", "levels", "emitted bytes"
             );
             for (item, program) in &programs {
                 let bytes = vsc_codegen::method_source_len(spec, item, program);
+                let levels = program.levels().iter().max().map_or(0, |l| l + 1);
                 println!(
-                    "  {:<22} {:>10} {:>14}",
+                    "  {:<22} {:>10} {:>7} {:>14}",
                     item.name,
                     program.statements.len(),
+                    levels,
                     bytes
                 );
             }

@@ -36,7 +36,8 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
     let bindings = bindings(spec, item, program);
     let constants = Constants::of(spec, program);
     let constant_bindings = constants.bindings();
-    let statements = program.statements.iter().enumerate().map(|(k, statement)| {
+    let statement = |k: usize| {
+        let statement = &program.statements[k];
         let temp = temp(k);
         let args: Vec<TokenStream> = statement
             .args
@@ -45,7 +46,8 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
             .collect();
         let value = op(statement.op, &args, &constants);
         quote!(let #temp = #value;)
-    });
+    };
+    let statements = statements(program, statement);
     let results = program.outputs.iter().map(|output| {
         let (rows, cols) = (output.rows, output.cols);
         let columns = (0..cols).map(|c| {
@@ -70,6 +72,57 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
             #result
         }
     }
+}
+
+/// Up to this many statements a method is one `let` per statement, in CasADi's order.
+///
+/// Beyond, the statements are grouped (see [`statements`]): rustc's debug info nests
+/// one lexical scope per `let`, and a debug build overflows rustc's stack at about
+/// 2 500 nested scopes (docs/PERFORMANCE.md).
+const FLAT_LIMIT: usize = 1000;
+
+/// The method's statements, `emit(k)` being statement `k`'s `let`.
+///
+/// Up to [`FLAT_LIMIT`] statements, in order. Beyond, by level of the dependency graph
+/// ([`Program::levels`]): the statements of one level, which do not read each other,
+/// in groups of at most `max(64, ⌈√len⌉)`, each group a block of its own `let`s whose
+/// results one outer `let` binds, so that lexical scopes nest about
+/// `levels + 2 √len` deep instead of `len` deep:
+///
+/// ```text
+/// let (w7, w8, w12) = {
+///     let w7 = w1 * w2;
+///     let w8 = w1.sin();
+///     let w12 = w3 + w5;
+///     (w7, w8, w12)
+/// };
+/// ```
+fn statements(program: &Program, emit: impl Fn(usize) -> TokenStream) -> Vec<TokenStream> {
+    let len = program.statements.len();
+    if len <= FLAT_LIMIT {
+        return (0..len).map(emit).collect();
+    }
+    let group = len.isqrt().max(64);
+    let levels = program.levels();
+    let mut order: Vec<usize> = (0..len).collect();
+    order.sort_by_key(|&k| levels[k]);
+    order
+        .chunk_by(|&a, &b| levels[a] == levels[b])
+        .flat_map(|level| level.chunks(group))
+        .map(|chunk| match chunk {
+            [k] => emit(*k),
+            _ => {
+                let names: Vec<Ident> = chunk.iter().map(|&k| temp(k)).collect();
+                let lets = chunk.iter().map(|&k| emit(k));
+                quote! {
+                    let (#(#names),*) = {
+                        #(#lets)*
+                        (#(#names),*)
+                    };
+                }
+            }
+        })
+        .collect()
 }
 
 pub(super) fn temp(k: usize) -> Ident {
