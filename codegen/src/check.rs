@@ -250,6 +250,7 @@ fn check_definitions(spec: &PlantSpec, names: &mut BTreeMap<String, Kind>, error
                 format!("the name `{own}` is reserved for generated code ({why}); rename it"),
             ));
         }
+        check_frames(&definition.entry, FieldName::Definitions, spec, errors);
         let mut velocities = false;
         definition.entry.expr.for_each_name(&mut |name: &Ident| {
             let text = name.to_string();
