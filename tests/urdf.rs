@@ -180,6 +180,7 @@ fn check<const R: usize, const C: usize>(
 fn agrees<P, const N: usize, const M: usize>(
     plant: &P,
     urdf: &str,
+    joints: [&str; N],
     rows: &[(&str, &str)],
     offsets: [f64; M],
     seed: u8,
@@ -190,7 +191,10 @@ fn agrees<P, const N: usize, const M: usize>(
     eprintln!("{urdf}: {STATES} states, {rejected} more drawn with κ(A) > {MAX_CONDITION:e}");
     let asked: Vec<State<'_>> = draws.iter().map(|[q, qd, u]| State { q, qd, u }).collect();
     let (coordinates, witnesses) = witness(urdf, [0.0, 0.0, -9.81], rows, &asked);
-    assert_eq!(coordinates.len(), N, "Pinocchio's coordinate count");
+    assert_eq!(
+        coordinates, joints,
+        "Pinocchio's coordinates are the plant's, in order"
+    );
     let mut worst = std::collections::BTreeMap::new();
     for ([q, qd, u], w) in draws.iter().zip(&witnesses) {
         let (q, qd, u) = (SVector::from(*q), SVector::from(*qd), SVector::from(*u));
@@ -257,12 +261,16 @@ fn agrees<P, const N: usize, const M: usize>(
     );
 }
 
+/// The planar arm's joints.
+const PLANAR3: [&str; 3] = ["shoulder", "elbow", "wrist"];
+
 #[test]
 fn planar3_agrees_with_pinocchio() {
     let rows = [("tool", "z"), ("tool", "r02")];
     agrees(
         &Planar3::default(),
         "tests/urdf/planar3.urdf",
+        PLANAR3,
         &rows,
         [0.5, 0.0],
         1,
@@ -275,6 +283,7 @@ fn planar3_energies_agree_with_pinocchio() {
     agrees(
         &Planar3Energies::default(),
         "tests/urdf/planar3.urdf",
+        PLANAR3,
         &rows,
         [0.5, 0.0],
         4,
@@ -286,6 +295,7 @@ fn spatial3_agrees_with_pinocchio() {
     agrees(
         &Spatial3::default(),
         "tests/urdf/spatial3.urdf",
+        ["turret", "pitch", "slide"],
         &[("tool", "x")],
         [-0.3],
         2,
@@ -298,6 +308,14 @@ fn arm6_agrees_with_pinocchio() {
     agrees(
         &Arm6::default(),
         "tests/urdf/arm6.urdf",
+        [
+            "shoulder_pan",
+            "shoulder_lift",
+            "elbow",
+            "wrist_roll",
+            "wrist_pitch",
+            "flange_roll",
+        ],
         &rows,
         [-0.3, 0.0, 0.0],
         3,

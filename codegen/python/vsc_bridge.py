@@ -827,11 +827,17 @@ class Diagnostics:
             for q, mat in zip(self.samples, values):
                 eig = np.linalg.eigvalsh(mat)
                 if eig[0] <= 1e-12 * np.max(np.abs(eig)):
+                    diagonal = np.diag(mat)
+                    still = [name for name, d in zip(self.plant.coordinates, diagonal)
+                             if d <= 1e-12 * np.max(np.abs(eig))]
+                    hint = (f"the coordinate `{still[0]}` moves no mass (its diagonal entry is "
+                            f"{fmt(diagonal[self.plant.coordinates.index(still[0])])})" if still else
+                            "every coordinate must move some mass; check the signs and the parameters' "
+                            "nominal values")
                     self.report(field, None,
                                 f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}` is not positive definite: its "
                                 f"smallest eigenvalue is {fmt(eig[0])} at {self.where(q)}; the kinetic energy must "
-                                "be positive for every nonzero velocity (every coordinate must move some mass; check "
-                                "the signs and the parameters' nominal values)")
+                                f"be positive for every nonzero velocity, and {hint}")
                     return
             return
         if not self.finite("inertia", values, "`inertia`"):

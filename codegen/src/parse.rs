@@ -144,35 +144,45 @@ impl RawFields {
         let robot = self.urdf.0.as_ref();
         // A URDF names the coordinates after its movable joints, the velocities after
         // the coordinates, unless the declaration renames them.
-        let coordinates = self.coordinates.0.or_else(|| {
-            robot.map(|robot| {
-                Field::synthetic(
-                    robot
-                        .value
-                        .joints
-                        .iter()
-                        .map(|joint| Ident::new(joint, span_of(&robot.origin)))
-                        .collect(),
-                )
-            })
-        });
+        let coordinates = match (self.coordinates.0, robot) {
+            (Some(coordinates), _) => Some(coordinates),
+            (None, Some(robot)) => {
+                let span = span_of(&robot.origin);
+                let mut names = Vec::new();
+                for (joint, line) in robot.value.joints.iter().zip(&robot.value.joint_lines) {
+                    if urdf::is_identifier(joint) {
+                        names.push(Ident::new(joint, span));
+                    } else {
+                        let message = urdf::not_identifier(
+                            "joint",
+                            joint,
+                            "it names a coordinate",
+                            ", or name the coordinates yourself with `coordinates: [...]`, one name per movable joint in order",
+                        );
+                        errors.push(Error::new(span, robot.value.problem(*line, &message)));
+                    }
+                }
+                (names.len() == robot.value.joints.len()).then(|| Field::synthetic(names))
+            }
+            (None, None) => None,
+        };
         let velocities = self.velocities.0.or_else(|| {
             let coordinates = coordinates.as_ref().filter(|_| robot.is_some())?;
             Some(Field::synthetic(
                 coordinates
                     .value
                     .iter()
-                    .map(|c| Ident::new(&format!("d{c}"), c.span()))
+                    .map(|c| Ident::new(&format!("d{}", syn::ext::IdentExt::unraw(c)), c.span()))
                     .collect(),
             ))
         });
-        if coordinates.is_none() {
+        if coordinates.is_none() && robot.is_none() {
             errors.push(missing(
                 "coordinates",
                 "`coordinates: [q1, q2]`, the names of the generalized coordinates q",
             ));
         }
-        if velocities.is_none() {
+        if velocities.is_none() && robot.is_none() {
             errors.push(missing(
                 "velocities",
                 "`velocities: [dq1, dq2]`, one velocity name per coordinate",

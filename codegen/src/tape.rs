@@ -75,28 +75,6 @@ pub struct Program {
     pub outputs: Vec<Output>,
 }
 
-impl Program {
-    /// Each statement's level in the dependency graph: 0 when it reads only inputs and
-    /// constants, else one more than the highest level of the statements it reads.
-    /// Statements of one level are independent of each other.
-    pub fn levels(&self) -> Vec<usize> {
-        let mut levels: Vec<usize> = Vec::with_capacity(self.statements.len());
-        for statement in &self.statements {
-            let level = statement
-                .args
-                .iter()
-                .filter_map(|a| match a {
-                    Operand::Temp(k) => Some(levels[*k] + 1),
-                    Operand::Input { .. } | Operand::Constant(_) => None,
-                })
-                .max()
-                .unwrap_or(0);
-            levels.push(level);
-        }
-        levels
-    }
-}
-
 /// One output of a [`Program`]: its shape and its entries, dense and column-major
 /// (`None` is a structural zero).
 #[derive(Clone, Debug, PartialEq)]

@@ -20,6 +20,10 @@ pub struct Robot {
     pub bodies: Vec<Body>,
     /// The names of the movable joints, in coordinate order.
     pub joints: Vec<String>,
+    /// The line of each movable joint in the file, for messages.
+    pub joint_lines: Vec<Option<usize>>,
+    /// The path as the declaration wrote it, for messages.
+    pub written: String,
 }
 
 /// One link with the joint that attaches it to its parent.
@@ -83,6 +87,14 @@ impl Robot {
         format!("{}_mass", self.bodies[body].name)
     }
 
+    /// An error, for a problem with the file, that names the file and `line`.
+    pub fn problem(&self, line: Option<usize>, message: &str) -> String {
+        match line {
+            Some(line) => format!("{}:{line}: {message}", self.written),
+            None => format!("{}: {message}", self.written),
+        }
+    }
+
     /// The body names, for messages.
     pub fn link_names(&self) -> String {
         let names: Vec<&str> = self.bodies.iter().map(|b| b.name.as_str()).collect();
@@ -108,39 +120,84 @@ pub fn load(literal: &LitStr) -> syn::Result<Robot> {
     let parsed = urdf_rs::read_from_string(&text)
         .map_err(|e| fail(format!("`{relative}` is not a valid URDF: {e}")))?;
     let path = path.canonicalize().unwrap_or(path);
-    robot(&parsed, &path, &text).map_err(|(line, message)| match line {
-        Some(line) => fail(format!("{relative}:{line}: {message}")),
-        None => fail(format!("{relative}: {message}")),
-    })
+    robot(&parsed, &path, &text)
+        .map(|robot| Robot {
+            written: relative.clone(),
+            ..robot
+        })
+        .map_err(|(line, message)| match line {
+            Some(line) => fail(format!("{relative}:{line}: {message}")),
+            None => fail(format!("{relative}: {message}")),
+        })
+}
+
+/// Whether `name` can name a Rust item as written: an identifier, not a keyword, not
+/// `_`, not a raw identifier.
+pub fn is_identifier(name: &str) -> bool {
+    !name.contains('#') && name != "_" && syn::parse_str::<syn::Ident>(name).is_ok()
+}
+
+/// The message for a URDF name that must be an identifier and is not: `why` it must be,
+/// and `otherwise` another way out, if any.
+pub fn not_identifier(kind: &str, name: &str, why: &str, otherwise: &str) -> String {
+    format!(
+        "the {kind} name `{name}` is not a Rust identifier, and {why}; rename it in the URDF to letters, digits and underscores, not starting with a digit and not a keyword (for example `{}`){otherwise}",
+        identifier_like(kind, name)
+    )
 }
 
 /// A problem in the file: the line it is on (where known) and what is wrong.
 type Problem = (Option<usize>, String);
 
-/// The line of the element named `name` (`name="..."`) in `text`.
-fn line_of(text: &str, name: &str) -> Option<usize> {
+/// The line of the `<element name="...">` called `name` (element `link` or `joint`)
+/// in `text`.
+fn line_of(text: &str, element: &str, name: &str) -> Option<usize> {
+    let opening = format!("<{element}");
     [format!("name=\"{name}\""), format!("name='{name}'")]
         .iter()
-        .find_map(|needle| text.find(needle.as_str()))
+        .flat_map(|needle| text.match_indices(needle.as_str()).map(|(at, _)| at))
+        .filter(|&at| {
+            text[..at]
+                .rfind('<')
+                .is_some_and(|tag| text[tag..].starts_with(&opening))
+        })
+        .min()
         .map(|at| text[..at].matches('\n').count() + 1)
 }
 
 fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Problem> {
-    let at = |name: &str, message: String| (line_of(text, name), message);
-    for name in parsed
-        .links
-        .iter()
-        .map(|l| (&l.name, "link"))
-        .chain(parsed.joints.iter().map(|j| (&j.name, "joint")))
-    {
-        if syn::parse_str::<syn::Ident>(name.0).is_err() || name.0 == "_" {
-            return Err(at(
-                name.0,
+    let link_at = |name: &str, message: String| (line_of(text, "link", name), message);
+    let joint_at = |name: &str, message: String| (line_of(text, "joint", name), message);
+    if parsed.links.is_empty() {
+        return Err((None, "the robot has no links".into()));
+    }
+    for (index, link) in parsed.links.iter().enumerate() {
+        if parsed.links[..index].iter().any(|l| l.name == link.name) {
+            return Err(link_at(
+                &link.name,
                 format!(
-                    "the {} name `{}` is not a Rust identifier, and vsc names coordinates, parameters and frames after links and joints; rename it in the URDF to letters, digits and underscores, not starting with a digit and not a keyword (for example `{}`)",
-                    name.1,
-                    name.0,
-                    identifier_like(name.0)
+                    "two links are named `{}`; give each link its own name",
+                    link.name
+                ),
+            ));
+        }
+    }
+    for (index, joint) in parsed.joints.iter().enumerate() {
+        if parsed.joints[..index].iter().any(|j| j.name == joint.name) {
+            return Err(joint_at(
+                &joint.name,
+                format!(
+                    "two joints are named `{}`; give each joint its own name",
+                    joint.name
+                ),
+            ));
+        }
+        if joint.mimic.is_some() {
+            return Err(joint_at(
+                &joint.name,
+                format!(
+                    "joint `{}` mimics another joint; vsc does not support `<mimic>` (it would make a coordinate of a joint that is not free); declare the robot without it and tie the two joints with a `constraint`",
+                    joint.name
                 ),
             ));
         }
@@ -154,7 +211,7 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
     };
     for link in &parsed.links {
         if child_of(&link.name).len() > 1 {
-            return Err(at(
+            return Err(link_at(
                 &link.name,
                 format!(
                     "link `{}` is the child of more than one joint; a URDF describes a tree, so each link has one parent joint",
@@ -166,7 +223,7 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
     for joint in &parsed.joints {
         for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
             if !parsed.links.iter().any(|l| &l.name == link) {
-                return Err(at(
+                return Err(joint_at(
                     &joint.name,
                     format!(
                         "joint `{}` names the {role} link `{link}`, which is not declared",
@@ -185,7 +242,7 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
         [root] => *root,
         [] => return Err((None, "the links form a cycle: no link is the root".into())),
         [first, second, ..] => {
-            return Err(at(
+            return Err(link_at(
                 &second.name,
                 format!(
                     "links `{}` and `{}` both have no parent joint; a URDF robot has one root link, so attach every other link to the tree with a joint",
@@ -224,9 +281,19 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
         push_children(parsed, &mut stack, index, &link.name);
     }
     if bodies.len() != parsed.links.len() {
-        return Err((
-            None,
-            "some links are not reachable from the root: the joints form a cycle".into(),
+        let unreachable: Vec<&str> = parsed
+            .links
+            .iter()
+            .filter(|l| !bodies.iter().any(|b| b.name == l.name))
+            .map(|l| l.name.as_str())
+            .collect();
+        return Err(link_at(
+            unreachable[0],
+            format!(
+                "links {} are not reachable from the root `{}`: their joints form a cycle",
+                unreachable.join(", "),
+                root.name
+            ),
         ));
     }
     if joints.is_empty() {
@@ -235,15 +302,22 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
             "the robot has no movable joint (revolute, continuous or prismatic), so it has no coordinates".into(),
         ));
     }
+    let joint_lines = joints
+        .iter()
+        .map(|name| line_of(text, "joint", name))
+        .collect();
     Ok(Robot {
         path: path.to_path_buf(),
         bodies,
         joints,
+        joint_lines,
+        written: String::new(),
     })
 }
 
-/// `name` with every character that cannot be in an identifier replaced by `_`.
-fn identifier_like(name: &str) -> String {
+/// `name` with every character that cannot be in an identifier replaced by `_`,
+/// prefixed by `kind` if that is not enough.
+fn identifier_like(kind: &str, name: &str) -> String {
     let mut out: String = name
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
@@ -252,7 +326,7 @@ fn identifier_like(name: &str) -> String {
         || out.starts_with(|c: char| c.is_ascii_digit())
         || syn::parse_str::<syn::Ident>(&out).is_err()
     {
-        out.insert_str(0, "link_");
+        out.insert_str(0, &format!("{kind}_"));
     }
     out
 }
@@ -267,7 +341,15 @@ fn body(
     let (kind, origin, axis) = match joint {
         None => (Joint::Fixed, identity(), [1.0, 0.0, 0.0]),
         Some(joint) => {
-            let at = |message: String| (line_of(text, &joint.name), message);
+            let at = |message: String| (line_of(text, "joint", &joint.name), message);
+            let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+            if !(finite(&joint.origin.xyz) && finite(&joint.origin.rpy) && finite(&joint.axis.xyz))
+            {
+                return Err(at(format!(
+                    "joint `{}` has a number that is not finite in its origin or axis",
+                    joint.name
+                )));
+            }
             let coordinate = joints.len();
             let kind = match &joint.joint_type {
                 urdf_rs::JointType::Fixed => Joint::Fixed,
@@ -315,7 +397,7 @@ fn body(
 /// The link's mass properties; `None` for a link without `<inertial>` (urdf-rs reads
 /// it as zero mass and zero inertia, which is what it means).
 fn inertial(link: &urdf_rs::Link, text: &str) -> Result<Option<Inertial>, Problem> {
-    let at = |message: String| (line_of(text, &link.name), message);
+    let at = |message: String| (line_of(text, "link", &link.name), message);
     let i = &link.inertial.inertia;
     let tensor = [
         [i.ixx, i.ixy, i.ixz],
@@ -328,31 +410,47 @@ fn inertial(link: &urdf_rs::Link, text: &str) -> Result<Option<Inertial>, Proble
         return Ok(None);
     }
     let name = &link.name;
+    if !is_identifier(name) {
+        return Err(at(not_identifier(
+            "link",
+            name,
+            &format!("its mass becomes the parameter `{name}_mass`"),
+            "",
+        )));
+    }
     if !(mass.is_finite() && mass > 0.0) {
         return Err(at(format!(
             "link `{name}` has mass {mass}; a link's mass must be positive (remove the `<inertial>` of a massless link)"
         )));
     }
-    if !tensor.iter().flatten().all(|v| v.is_finite()) || !positive_definite(&tensor) {
+    let origin = &link.inertial.origin;
+    let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+    if !(tensor.iter().flatten().all(|v| v.is_finite())
+        && finite(&origin.xyz)
+        && finite(&origin.rpy))
+    {
         return Err(at(format!(
-            "the inertia tensor of link `{name}` (ixx = {}, iyy = {}, izz = {}, ixy = {}, ixz = {}, iyz = {}) is not positive definite; check the signs of the products of inertia and the units",
+            "link `{name}` has a number that is not finite in its `<inertial>`"
+        )));
+    }
+    // The principal moments I1 ≤ I2 ≤ I3: a real body has I1 ≥ 0 (a point mass or a
+    // thin rod has zero moments) and I1 + I2 ≥ I3 (the triangle inequality), up to
+    // rounding relative to the largest.
+    let [i1, i2, i3] = symmetric_eigenvalues(&tensor);
+    let tolerance = 1e-9 * i3.abs().max(f64::MIN_POSITIVE);
+    if i1 < -tolerance {
+        return Err(at(format!(
+            "the inertia tensor of link `{name}` (ixx = {}, iyy = {}, izz = {}, ixy = {}, ixz = {}, iyz = {}) has a negative principal moment ({i1:.3e}); check the signs of the products of inertia (URDF's ixy, ixz, iyz are the tensor's entries, not their negatives) and the units",
             i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz
         )));
     }
-    // The principal moments obey the triangle inequality I1 + I2 ≥ I3 exactly when
-    // Σ = ½ tr(I) 1 − I, the second moment of the mass distribution, is positive
-    // semidefinite (its eigenvalues are (I2 + I3 − I1)/2, ...).
-    let half_trace = 0.5 * (i.ixx + i.iyy + i.izz);
-    let second_moment: [[f64; 3]; 3] = core::array::from_fn(|r| {
-        core::array::from_fn(|c| f64::from(u8::from(r == c)) * half_trace - tensor[r][c])
-    });
-    if !positive_semidefinite(&second_moment, half_trace) {
+    if i1 + i2 < i3 - tolerance {
         return Err(at(format!(
-            "the inertia tensor of link `{name}` violates the triangle inequality: its principal moments must satisfy I1 + I2 ≥ I3 for every ordering, as every real body's do (check the diagonal entries ixx = {}, iyy = {}, izz = {})",
+            "the inertia tensor of link `{name}` violates the triangle inequality: its principal moments {i1:.4e}, {i2:.4e}, {i3:.4e} must satisfy I1 + I2 ≥ I3, as every real body's do (check the diagonal entries ixx = {}, iyy = {}, izz = {})",
             i.ixx, i.iyy, i.izz
         )));
     }
-    let origin = pose(&link.inertial.origin);
+    let origin = pose(origin);
     let r = origin.rotation;
     // R I Rᵀ
     let inertia = core::array::from_fn(|a| {
@@ -368,6 +466,30 @@ fn inertial(link: &urdf_rs::Link, text: &str) -> Result<Option<Inertial>, Proble
         com: origin.translation,
         inertia,
     }))
+}
+
+/// The eigenvalues of the symmetric 3 x 3 matrix `a`, ascending (the closed form of
+/// Smith, 1961: the roots of the characteristic polynomial by the trigonometric
+/// method).
+fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
+    let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    let mut values = if off == 0.0 {
+        [a[0][0], a[1][1], a[2][2]]
+    } else {
+        let mean = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+        let d: [f64; 3] = core::array::from_fn(|i| a[i][i] - mean);
+        let spread = ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + 2.0 * off) / 6.0).sqrt();
+        // B = (A − mean I) / spread; its eigenvalues are 2 cos(φ + 2πk/3).
+        let b = |i: usize, j: usize| (a[i][j] - if i == j { mean } else { 0.0 }) / spread;
+        let det_b = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(2, 1))
+            - b(0, 1) * (b(1, 0) * b(2, 2) - b(1, 2) * b(2, 0))
+            + b(0, 2) * (b(1, 0) * b(2, 1) - b(1, 1) * b(2, 0));
+        let phi = (det_b / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+        let third = 2.0 * std::f64::consts::PI / 3.0;
+        [0.0, 1.0, 2.0].map(|k| mean + 2.0 * spread * (phi + k * third).cos())
+    };
+    values.sort_by(f64::total_cmp);
+    values
 }
 
 fn identity() -> Transform {
@@ -391,28 +513,4 @@ fn pose(pose: &urdf_rs::Pose) -> Transform {
         ],
         translation: *pose.xyz,
     }
-}
-
-/// Sylvester's criterion: every leading principal minor positive.
-fn positive_definite(a: &[[f64; 3]; 3]) -> bool {
-    let minor2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    a[0][0] > 0.0 && minor2 > 0.0 && determinant(a) > 0.0
-}
-
-/// Every principal minor of `a` nonnegative, up to rounding relative to `scale`, the
-/// size of its entries.
-fn positive_semidefinite(a: &[[f64; 3]; 3], scale: f64) -> bool {
-    let tolerance = 1e-9 * scale;
-    let pairs = [(0, 1), (0, 2), (1, 2)];
-    (0..3).all(|i| a[i][i] >= -tolerance)
-        && pairs
-            .iter()
-            .all(|&(i, j)| a[i][i] * a[j][j] - a[i][j] * a[j][i] >= -tolerance * scale)
-        && determinant(a) >= -tolerance * scale * scale
-}
-
-fn determinant(a: &[[f64; 3]; 3]) -> f64 {
-    a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-        + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
 }

@@ -14,6 +14,7 @@ fn eval(e: &Expr, env: &BTreeMap<String, f64>) -> f64 {
     match e {
         Expr::Literal(v) => *v,
         Expr::Name(name) => env[&name.to_string()],
+        Expr::Frame(..) => panic!("the chain builder reads no URDF frames"),
         Expr::Neg(a) => -eval(a, env),
         Expr::Binary(op, a, b) => {
             let (a, b) = (eval(a, env), eval(b, env));

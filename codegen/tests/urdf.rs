@@ -205,17 +205,76 @@ fn unsupported_joints() {
 
 #[test]
 fn names_that_are_not_identifiers() {
+    // A massive link's name becomes a parameter name.
     let urdf = ARM.replace("\"slider\"", "\"slider-2\"");
     let message = error("dash", &urdf, "constraint: [tool.z],");
     assert!(
-        message.contains("the link name `slider-2` is not a Rust identifier")
+        message.contains(":24: the link name `slider-2` is not a Rust identifier, and its mass becomes the parameter `slider-2_mass`")
             && message.contains("(for example `slider_2`)"),
         "{message}"
     );
+    // A movable joint's name becomes a coordinate's, unless `coordinates` renames it.
     let urdf = ARM.replace("\"alpha\"", "\"type\"");
     let message = error("keyword", &urdf, "constraint: [tool.z],");
     assert!(
-        message.contains("the joint name `type` is not a Rust identifier"),
+        message.contains(":30: the joint name `type` is not a Rust identifier, and it names a coordinate; rename it in the URDF"),
+        "{message}"
+    );
+    let path = file("keyword", &urdf);
+    declare(
+        &path.display().to_string(),
+        "coordinates: [a, b, c], constraint: [tool.z],",
+    )
+    .expect("renamed coordinates need no joint names");
+    let urdf = ARM.replace("\"alpha\"", "\"r#alpha\"");
+    let message = error("raw", &urdf, "constraint: [tool.z],");
+    assert!(
+        message.contains("the joint name `r#alpha` is not a Rust identifier"),
+        "{message}"
+    );
+    // Fixed joints and massless links need no Rust name (UR's `base_link-base_fixed_joint`).
+    let urdf = ARM
+        .replace("\"tool_mount\"", "\"slider-tool_fixed_joint\"")
+        .replace("\"base\"", "\"base-link\"");
+    let path = file("fixed_names", &urdf);
+    declare(&path.display().to_string(), "constraint: [tool.z],")
+        .expect("only used names must be identifiers");
+}
+
+#[test]
+fn unsupported_elements() {
+    let urdf = ARM.replace(
+        "<axis xyz=\"1 0 0\"/>",
+        "<axis xyz=\"1 0 0\"/>\n    <mimic joint=\"shoulder\" multiplier=\"1\"/>",
+    );
+    let message = error("mimic", &urdf, "constraint: [tool.z],");
+    assert!(
+        message.contains(":17: joint `zeta` mimics another joint; vsc does not support `<mimic>`"),
+        "{message}"
+    );
+    let urdf = ARM.replace(
+        "<origin xyz=\"1 0 0\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"1 0 inf\" rpy=\"0 0 0\"/>",
+    );
+    let message = error("infinite", &urdf, "constraint: [tool.z],");
+    assert!(
+        message.contains(":17: joint `zeta` has a number that is not finite"),
+        "{message}"
+    );
+}
+
+#[test]
+fn duplicate_names() {
+    let urdf = ARM.replace(
+        "<link name=\"tool\"/>",
+        "<link name=\"tool\"/>\n  <link name=\"wheel\"/>",
+    );
+    let message = error("duplicate_link", &urdf, "constraint: [tool.z],");
+    assert!(message.contains("two links are named `wheel`"), "{message}");
+    let urdf = ARM.replace("name=\"alpha\"", "name=\"zeta\"");
+    let message = error("duplicate_joint", &urdf, "constraint: [tool.z],");
+    assert!(
+        message.contains(":17: two joints are named `zeta`"),
         "{message}"
     );
 }
@@ -235,9 +294,30 @@ fn bad_mass_properties() {
     let message = error("indefinite", &urdf, "constraint: [tool.z],");
     assert!(
         message.contains("the inertia tensor of link `upper`")
-            && message.contains("is not positive definite"),
+            && message.contains("has a negative principal moment"),
         "{message}"
     );
+    // A point mass (zero rotational inertia) and a thin rod are real bodies.
+    let urdf = ARM
+        .replace(
+            "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"",
+            "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"",
+        )
+        .replace(
+            "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"",
+            "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"",
+        );
+    let path = file("point_mass", &urdf);
+    declare(&path.display().to_string(), "constraint: [tool.z],")
+        .expect("a point mass and a rod are accepted");
+    // Rotated: the triangle inequality holds in principal axes, not entry by entry.
+    let urdf = ARM.replace(
+        "ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.002\"",
+        "ixx=\"0.0015\" ixy=\"0.0005\" ixz=\"0\" iyy=\"0.0015\" iyz=\"0\" izz=\"0.001\"",
+    );
+    let path = file("rotated_flat", &urdf);
+    declare(&path.display().to_string(), "constraint: [tool.z],")
+        .expect("a rotated flat disc is accepted");
     let urdf = ARM.replace(
         "ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.002\"",
         "ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.003\"",
@@ -289,6 +369,35 @@ fn frames_and_fields() {
         error
             .to_string()
             .starts_with("`tool.z` reads a frame of a URDF link, but `P` declares no `urdf`"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_joint_that_moves_no_mass() {
+    // Without the wheel's mass nothing moves with `alpha`: M is singular.
+    let urdf = ARM.replace(
+        "<mass value=\"0.2\"/>\n      <inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.002\"/>",
+        "<mass value=\"0\"/>\n      <inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>",
+    );
+    let path = file("massless_wheel", &urdf);
+    let spec = declare(&path.display().to_string(), "constraint: [tool.z - 0.1],")
+        .expect("the declaration is well formed");
+    let error =
+        vsc_codegen::derive(&spec, &vsc_codegen::Settings::from_env()).expect_err("M is singular");
+    let start = error.span().start();
+    assert_eq!(
+        (start.line, start.column),
+        (2, 10),
+        "{error} points at the path"
+    );
+    assert!(
+        error
+            .to_string()
+            .starts_with("the inertia ∂²T/∂q'² of `urdf` is not positive definite")
+            && error
+                .to_string()
+                .contains("the coordinate `alpha` moves no mass"),
         "{error}"
     );
 }

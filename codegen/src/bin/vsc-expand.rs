@@ -133,17 +133,15 @@ fn print_stats(spec: &vsc_codegen::PlantSpec, settings: &vsc_codegen::Settings) 
     match vsc_codegen::derive(spec, settings) {
         Ok(programs) => {
             println!(
-                "  {:<22} {:>10} {:>7} {:>14}",
-                "function", "operations", "levels", "emitted bytes"
+                "  {:<22} {:>10} {:>14}",
+                "function", "operations", "emitted bytes"
             );
             for (item, program) in &programs {
                 let bytes = vsc_codegen::method_source_len(spec, item, program);
-                let levels = program.levels().iter().max().map_or(0, |l| l + 1);
                 println!(
-                    "  {:<22} {:>10} {:>7} {:>14}",
+                    "  {:<22} {:>10} {:>14}",
                     item.name,
                     program.statements.len(),
-                    levels,
                     bytes
                 );
             }

@@ -47,7 +47,7 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
         let value = op(statement.op, &args, &constants);
         quote!(let #temp = #value;)
     };
-    let statements = statements(program, statement);
+    let statements = statements(program.statements.len(), statement);
     let results = program.outputs.iter().map(|output| {
         let (rows, cols) = (output.rows, output.cols);
         let columns = (0..cols).map(|c| {
@@ -74,52 +74,44 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
     }
 }
 
-/// Up to this many statements a method is one `let` per statement, in CasADi's order.
+/// Up to this many statements a method is one `let` per statement.
 ///
 /// Beyond, the statements are grouped (see [`statements`]): rustc's debug info nests
 /// one lexical scope per `let`, and a debug build overflows rustc's stack at about
 /// 2 500 nested scopes (docs/PERFORMANCE.md).
 const FLAT_LIMIT: usize = 1000;
 
-/// The method's statements, `emit(k)` being statement `k`'s `let`.
+/// The method's statements in CasADi's order, `emit(k)` being statement `k`'s `let`.
 ///
-/// Up to [`FLAT_LIMIT`] statements, in order. Beyond, by level of the dependency graph
-/// ([`Program::levels`]): the statements of one level, which do not read each other,
-/// in groups of at most `max(64, ⌈√len⌉)`, each group a block of its own `let`s whose
-/// results one outer `let` binds, so that lexical scopes nest about
-/// `levels + 2 √len` deep instead of `len` deep:
+/// Up to [`FLAT_LIMIT`] statements, one after the other. Beyond, in runs of
+/// `g = max(64, ⌈√len⌉)`, each run a block of its own `let`s whose results one outer
+/// `let` binds, so that lexical scopes nest at most `len / g + g ≤ 2 √len + 64` deep
+/// instead of `len` deep (about 240 instead of 14 494 for the 6-joint arm's `ns_vsc`):
 ///
 /// ```text
-/// let (w7, w8, w12) = {
-///     let w7 = w1 * w2;
-///     let w8 = w1.sin();
-///     let w12 = w3 + w5;
-///     (w7, w8, w12)
+/// let (w1000, w1001, w1002) = {
+///     let w1000 = w12 * w7;
+///     let w1001 = w1000.sin();
+///     let w1002 = w1001 + w998;
+///     (w1000, w1001, w1002)
 /// };
 /// ```
-fn statements(program: &Program, emit: impl Fn(usize) -> TokenStream) -> Vec<TokenStream> {
-    let len = program.statements.len();
+fn statements(len: usize, emit: impl Fn(usize) -> TokenStream) -> Vec<TokenStream> {
     if len <= FLAT_LIMIT {
         return (0..len).map(emit).collect();
     }
-    let group = len.isqrt().max(64);
-    let levels = program.levels();
-    let mut order: Vec<usize> = (0..len).collect();
-    order.sort_by_key(|&k| levels[k]);
-    order
-        .chunk_by(|&a, &b| levels[a] == levels[b])
-        .flat_map(|level| level.chunks(group))
-        .map(|chunk| match chunk {
-            [k] => emit(*k),
-            _ => {
-                let names: Vec<Ident> = chunk.iter().map(|&k| temp(k)).collect();
-                let lets = chunk.iter().map(|&k| emit(k));
-                quote! {
-                    let (#(#names),*) = {
-                        #(#lets)*
-                        (#(#names),*)
-                    };
-                }
+    let run = len.isqrt().saturating_add(1).max(64);
+    (0..len)
+        .step_by(run)
+        .map(|start| {
+            let run = start..(start + run).min(len);
+            let names: Vec<Ident> = run.clone().map(temp).collect();
+            let lets = run.map(&emit);
+            quote! {
+                let (#(#names),*) = {
+                    #(#lets)*
+                    (#(#names),*)
+                };
             }
         })
         .collect()
