@@ -827,6 +827,40 @@ class Arm(Checks):
             self.close(damped("bias", q=q, qd=qd, p=p)[0], ref["F"] - q_forces)
             self.close(energies("transformed_inertia", q=q, p=p)[0], self.ev("transformed_inertia", q=q, p=p)[0])
 
+    def test_one_sin_cos_pair_per_coordinate(self):
+        """sin and cos of q1 + q2 are expanded by the angle-addition formulas: every
+        function evaluates sin and cos of the coordinates alone (at most 2 n calls)."""
+        for function in self.ev.response["functions"]:
+            trig = [i for i in function["instructions"] if i[0] in ("OP_SIN", "OP_COS")]
+            self.assertLessEqual(len(trig), 4, function["name"])
+
+    def test_angle_sums(self):
+        """The expansion covers differences, negations, constants and longer sums, and
+        leaves anything else (a product, a parameter) alone."""
+        ca = vsc_bridge.ca
+        q1, q2, q3, k = ca.SX.sym("q1"), ca.SX.sym("q2"), ca.SX.sym("q3"), ca.SX.sym("k")
+        symbols = {"q1": q1, "q2": q2, "q3": q3, "k": k}
+        angles = frozenset(["q1", "q2", "q3"])
+        point = {q1: 0.3, q2: -1.1, q3: 2.0, k: 0.7}
+        cases = [
+            (v("q1") + v("q2"), 0.3 - 1.1, True),
+            (v("q1") - v("q2") + v("q3"), 0.3 + 1.1 + 2.0, True),
+            (-(v("q1") + v("q3")) + 0.5, -(0.3 + 2.0) + 0.5, True),
+            (v("q1") + 0.25, 0.3 + 0.25, True),
+            (v("q1"), 0.3, False),
+            (2 * v("q1"), 0.6, False),
+            (v("q1") + v("k"), 0.3 + 0.7, False),
+        ]
+        for arg, value, expanded in cases:
+            for name, exact in (("sin", math.sin), ("cos", math.cos)):
+                sx = vsc_bridge.to_sx(fn(name, arg).json, symbols, "test", angles)
+                f = ca.Function("f", [q1, q2, q3, k], [sx])
+                got = float(f(*(point[s] for s in (q1, q2, q3, k))))
+                self.assertAlmostEqual(got, exact(value), places=14)
+                calls = [f.instruction_id(i) for i in range(f.n_instructions())]
+                direct = calls.count(ca.OP_SIN) + calls.count(ca.OP_COS) == 1
+                self.assertEqual(not direct, expanded, (name, arg.json))
+
     def test_householder_with_zero_pivot(self):
         """Where D[0][0] = dphi/dq1 = 0 the branch-free Householder step still inverts D."""
         p = np.array(list(ARM_P.values()))

@@ -102,10 +102,51 @@ def is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def to_sx(expr, symbols, where):
+def angle_sum(expr, angles):
+    """The terms of `expr` if it is a sum and difference of the names in `angles`
+    (coordinates), each possibly negated, and number literals: ([(sign, name), ...],
+    constant); None otherwise."""
+    if not isinstance(expr, dict):
+        return None
+    if "var" in expr:
+        return ([(1, expr["var"])], 0.0) if expr["var"] in angles else None
+    if "lit" in expr:
+        return ([], float(expr["lit"])) if is_number(expr["lit"]) else None
+    op, args = expr.get("op"), expr.get("args")
+    if not isinstance(args, list):
+        return None
+    if op == "neg" and len(args) == 1:
+        inner = angle_sum(args[0], angles)
+        return None if inner is None else ([(-sign, name) for sign, name in inner[0]], -inner[1])
+    if op in ("add", "sub") and len(args) == 2:
+        left, right = angle_sum(args[0], angles), angle_sum(args[1], angles)
+        if left is None or right is None:
+            return None
+        sign = 1 if op == "add" else -1
+        return left[0] + [(sign * s, name) for s, name in right[0]], left[1] + sign * right[1]
+    return None
+
+
+def sin_cos_of_sum(terms, constant, symbols):
+    """(sin, cos) of sum(sign * symbols[name]) + constant by the angle-addition
+    formulas, from sin and cos of each coordinate alone: every law then evaluates one
+    sin/cos pair (one sincos) per coordinate instead of one per distinct sum."""
+    pairs = [(ca.sin(symbols[name]) if sign > 0 else -ca.sin(symbols[name]), ca.cos(symbols[name]))
+             for sign, name in terms]
+    if constant != 0.0:
+        pairs.append((ca.SX(math.sin(constant)), ca.SX(math.cos(constant))))
+    sin, cos = pairs[0]
+    for s, c in pairs[1:]:
+        sin, cos = sin * c + cos * s, cos * c - sin * s
+    return sin, cos
+
+
+def to_sx(expr, symbols, where, angles=frozenset()):
     """Convert one EXPR of the request (docs/BRIDGE.md) into a CasADi SX scalar.
 
     `symbols` maps declared names to SX symbols; `where` names the field for errors.
+    `sin` and `cos` of a sum of two or more of the `angles` (the coordinates), or of
+    one and a constant, are expanded by the angle-addition formulas (`sin_cos_of_sum`).
     """
     if not isinstance(expr, dict):
         raise BridgeError(f"{where}: expected an expression object, got {expr!r}")
@@ -123,20 +164,25 @@ def to_sx(expr, symbols, where):
     args = expr.get("args")
     if not isinstance(args, list):
         raise BridgeError(f"{where}: expression {expr!r} has no `lit`, `var` or `op` with `args`")
+    if op == "call" and expr.get("casadi") in ("sin", "cos") and len(args) == 1:
+        found = angle_sum(args[0], angles)
+        if found is not None and (len(found[0]) > 1 or (found[0] and found[1] != 0.0)):
+            sin, cos = sin_cos_of_sum(found[0], found[1], symbols)
+            return sin if expr["casadi"] == "sin" else cos
     if op == "call":
         name = expr.get("casadi")
         fun = getattr(ca, name, None) if isinstance(name, str) and not name.startswith("_") else None
         if not callable(fun):
             raise BridgeError(f"{where}: unknown CasADi function `{name}`")
         try:
-            return fun(*(to_sx(arg, symbols, where) for arg in args))
+            return fun(*(to_sx(arg, symbols, where, angles) for arg in args))
         except (TypeError, NotImplementedError, RuntimeError) as error:
             raise BridgeError(f"{where}: `casadi.{name}` on {len(args)} argument(s) failed: {error}") from None
     if op == "powi":
         n = expr.get("n")
         if len(args) != 1 or isinstance(n, bool) or not isinstance(n, int):
             raise BridgeError(f"{where}: `powi` takes one argument and an integer `n`")
-        return to_sx(args[0], symbols, where) ** n
+        return to_sx(args[0], symbols, where, angles) ** n
     if op in UNARY:
         arity, fun = 1, UNARY[op]
     elif op in BINARY:
@@ -145,7 +191,7 @@ def to_sx(expr, symbols, where):
         raise BridgeError(f"{where}: unknown op `{op}`")
     if len(args) != arity:
         raise BridgeError(f"{where}: op `{op}` takes {arity} argument(s), got {len(args)}")
-    return fun(*(to_sx(arg, symbols, where) for arg in args))
+    return fun(*(to_sx(arg, symbols, where, angles) for arg in args))
 
 
 def column(items):
@@ -302,6 +348,7 @@ class Plant:
                 raise BridgeError(f"name `{name}` is declared twice")
         self.coordinates = coords
         self.velocity_names = vels
+        self.angles = frozenset(coords)
         self.nominal = []
         for p in params:
             value = p.get("nominal")
@@ -329,19 +376,19 @@ class Plant:
             inertia = expr_list(dynamics, "inertia", n)
             if not all(isinstance(row, list) and len(row) == n for row in inertia):
                 raise BridgeError(f"`inertia` must be {n} rows of {n} expressions")
-            self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]") for j, e in enumerate(row)]
+            self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]", self.angles) for j, e in enumerate(row)]
                              for i, row in enumerate(inertia)])
             self.M_of_velocity = None
             bias = expr_list(dynamics, "bias", n)
-            self.F = column([to_sx(e, symbols, f"bias[{i}]") for i, e in enumerate(bias)])
+            self.F = column([to_sx(e, symbols, f"bias[{i}]", self.angles) for i, e in enumerate(bias)])
         elif "robot" in dynamics:
             self.inertia_field = "urdf"
             kinetic, potential = self.robot(dynamics, symbols)
             self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
         elif "kinetic" in dynamics:
             self.inertia_field = "kinetic"
-            kinetic = to_sx(dynamics["kinetic"], symbols, "kinetic")
-            potential = to_sx(dynamics["potential"], symbols, "potential")
+            kinetic = to_sx(dynamics["kinetic"], symbols, "kinetic", self.angles)
+            potential = to_sx(dynamics["potential"], symbols, "potential", self.angles)
             self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
         else:
             raise BridgeError("`dynamics` must have `inertia` and `bias`, or `kinetic` and `potential`")
@@ -349,13 +396,13 @@ class Plant:
         if not constraint:
             raise BridgeError("`constraint` must have at least one row")
         self.m = len(constraint)
-        self.phi = column([to_sx(e, symbols, f"constraint[{i}]") for i, e in enumerate(constraint)])
+        self.phi = column([to_sx(e, symbols, f"constraint[{i}]", self.angles) for i, e in enumerate(constraint)])
         tangent = request.get("tangent")
         if tangent is None:
             self.X2 = None
         else:
             tangent = expr_list(request, "tangent", None)
-            self.X2 = column([to_sx(e, symbols, f"tangent[{i}]") for i, e in enumerate(tangent)])
+            self.X2 = column([to_sx(e, symbols, f"tangent[{i}]", self.angles) for i, e in enumerate(tangent)])
 
     def robot(self, dynamics, symbols):
         """T and V of a URDF robot's links, binding each link's frame in `symbols`.
@@ -408,7 +455,7 @@ class Plant:
         if dynamics.get("forces") is None:
             return ca.SX.zeros(self.n, 1)
         forces = expr_list(dynamics, "forces", self.n)
-        return column([to_sx(e, symbols, f"forces[{i}]") for i, e in enumerate(forces)])
+        return column([to_sx(e, symbols, f"forces[{i}]", self.angles) for i, e in enumerate(forces)])
 
     def lagrange(self, kinetic, potential, forces):
         """M and F of eq. (1) from Lagrange's equations d/dt dT/dq' - dT/dq + dV/dq = Q:

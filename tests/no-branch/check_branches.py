@@ -10,7 +10,9 @@ to (recursively), for a conditional branch: `j<cc>` (anything starting with `j` 
 integer-power helpers of compiler-builtins are allowed and listed; any other call
 target outside the library, an indirect call or jump, or a missing symbol fails.
 A canary export with a loop must be found to branch, or the check itself is broken.
-Prints one line per function and `N passed, M failed` last; exit status 1 on failure.
+Each function may also call sin, cos or sincos at most once per coordinate of its
+plant (`TRIG`). Prints one line per function and `N passed, M failed` last; exit status
+1 on failure.
 """
 
 import collections
@@ -18,7 +20,7 @@ import re
 import subprocess
 import sys
 
-PLANTS = ("paper", "wall")
+PLANTS = ("paper", "wall", "arm3")
 SCALARS = ("f64", "f32")
 FUNCTIONS = (
     "inertia", "bias", "constraint", "jacobian", "jacobian_dot_qdot", "contact_force", "projector",
@@ -26,6 +28,11 @@ FUNCTIONS = (
     "ns_vsc", "t_vsc", "t_vsc_force_sensitivity", "ctc", "ctc_force_sensitivity",
 )
 """Every function the macro generates for a plant with `tangent` (src/lib.rs exports each)."""
+
+TRIG = {"paper": 0, "wall": 2, "arm3": 3}
+"""The most calls of sin, cos and sincos (f32: sinf, cosf, sincosf) one function of each
+plant may make: one sincos per coordinate (the bridge expands sin and cos of sums of
+coordinates by the angle-addition formulas, so no other angle is ever evaluated)."""
 
 CANARY = "vsc_no_branch_canary"
 """A loop exported by src/lib.rs: its conditional jump must be found."""
@@ -174,6 +181,11 @@ def main():
             continue
         problems, calls, count = check(symbol, functions)
         all_calls.update(calls)
+        plant = symbol.split("_")[0]
+        trig = sum(k for name, k in calls.items() if name.rstrip("f") in ("sin", "cos", "sincos"))
+        if trig > TRIG[plant]:
+            problems.append(f"{trig} calls of sin, cos or sincos, more than one sincos per coordinate "
+                            f"({TRIG[plant]})")
         listed = ", ".join(f"{name} x{k}" for name, k in sorted(calls.items())) or "none"
         if problems:
             failed += 1

@@ -1,5 +1,5 @@
-//! The generated functions of the paper's plant and the two-link wall arm
-//! (`tests/common/plants.rs`) as `#[no_mangle] extern "C"` functions, in f64 and f32,
+//! The generated functions of the paper's plant, the two-link wall arm and the
+//! three-link arm (`tests/common/plants.rs`) as `#[no_mangle] extern "C"` functions, in f64 and f32,
 //! so that `check.sh` can disassemble a release build and find each by its symbol:
 //! `<plant>_<scalar>_<function>`, e.g. `paper_f64_t_vsc`, `wall_f32_projector_pinv`.
 //!
@@ -12,7 +12,7 @@
     reason = "exported for disassembly only; the Rust types are passed by reference"
 )]
 
-#[allow(dead_code, reason = "the third plant is not exported")]
+#[allow(dead_code, reason = "the energy twins are not exported")]
 #[path = "../../common/plants.rs"]
 mod plants;
 
@@ -159,6 +159,8 @@ export!(paper_f64, "paper_f64", PaperPlant, f64, 2, 1, 1);
 export!(paper_f32, "paper_f32", PaperPlant, f32, 2, 1, 1);
 export!(wall_f64, "wall_f64", WallArm, f64, 2, 1, 1);
 export!(wall_f32, "wall_f32", WallArm, f32, 2, 1, 1);
+export!(arm3_f64, "arm3_f64", PlanarArm3, f64, 3, 2, 1);
+export!(arm3_f32, "arm3_f32", PlanarArm3, f32, 3, 2, 1);
 
 /// A function that certainly branches (a loop), exported so that `check.sh` can prove
 /// it detects a conditional jump in this toolchain's disassembly: if it finds none
