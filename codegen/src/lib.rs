@@ -201,6 +201,7 @@ pub fn budget(
 #[cfg(feature = "bench")]
 pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
     check::check(spec)?;
+    let spec = &spec.inlined();
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();
     let mut request = bridge::request(spec, &items);
     request["c_source"] = serde_json::Value::Bool(true);

@@ -51,3 +51,22 @@ fn a_model_check_failure_is_reported_as_for_the_macro() {
         "{error}"
     );
 }
+
+#[test]
+fn definitions_are_inlined_as_for_the_macro() {
+    let spec = vsc_codegen::parse(quote::quote! {
+        pub struct Slider {
+            coordinates: [x, y],
+            velocities: [dx, dy],
+            parameters: { m: 1.0 },
+            definitions: { speed2: dx.powi(2) + dy.powi(2) },
+            kinetic: 0.5 * m * speed2,
+            potential: 9.81 * m * y,
+            constraint: [y - x.powi(2)],
+        }
+    })
+    .unwrap();
+    let source = vsc_codegen::casadi_c_source(&spec, &Settings::from_env())
+        .expect("a plant with definitions and energies");
+    assert!(source.contains("int contact_force(const casadi_real** arg"));
+}
