@@ -27,6 +27,7 @@ pub mod reference;
 pub mod robot;
 #[cfg(feature = "sim")]
 pub mod sim;
+pub mod trig;
 
 pub use control::{
     Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, ModelErrorBounds, NsVsc, NsVscController,

@@ -8,7 +8,8 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 /// Every operation is branch-free where the hardware allows: [`Real::sign`],
 /// [`Real::abs`], [`Real::min`] and [`Real::max`] are selects, not jumps. With the
 /// `std` feature the transcendental functions call the platform's math library,
-/// otherwise [`libm`].
+/// otherwise [`libm`]; with `branch-free-trig`, `sin` and `cos` are the branch-free
+/// polynomials of [`crate::trig`].
 pub trait Real:
     nalgebra::Scalar
     + Copy
@@ -121,16 +122,20 @@ macro_rules! impl_real {
             }
             #[inline(always)]
             fn sin(self) -> Self {
-                #[cfg(feature = "std")]
+                #[cfg(feature = "branch-free-trig")]
+                return crate::trig::sin_cos(self as f64).0 as $t;
+                #[cfg(all(feature = "std", not(feature = "branch-free-trig")))]
                 return $t::sin(self);
-                #[cfg(not(feature = "std"))]
+                #[cfg(not(any(feature = "std", feature = "branch-free-trig")))]
                 return libm::$sin(self);
             }
             #[inline(always)]
             fn cos(self) -> Self {
-                #[cfg(feature = "std")]
+                #[cfg(feature = "branch-free-trig")]
+                return crate::trig::sin_cos(self as f64).1 as $t;
+                #[cfg(all(feature = "std", not(feature = "branch-free-trig")))]
                 return $t::cos(self);
-                #[cfg(not(feature = "std"))]
+                #[cfg(not(any(feature = "std", feature = "branch-free-trig")))]
                 return libm::$cos(self);
             }
             #[inline(always)]

@@ -22,3 +22,8 @@ fi
 target="${CARGO_TARGET_DIR:-$root/target}"
 cargo build --release --manifest-path "$here/Cargo.toml" --target-dir "$target"
 python3 "$here/check_branches.py" "$target/release/libvsc_no_branch.so"
+# With vsc's branch-free sine and cosine: no call at all, so no law's time depends on
+# its input.
+cargo build --release --manifest-path "$here/Cargo.toml" --target-dir "$target" \
+    --features branch-free-trig
+python3 "$here/check_branches.py" --no-calls "$target/release/libvsc_no_branch.so"

@@ -1,6 +1,6 @@
 """Fail if a generated function of tests/no-branch contains a conditional jump.
 
-Usage: python3 check_branches.py <libvsc_no_branch.so>
+Usage: python3 check_branches.py [--no-calls] <libvsc_no_branch.so>
 
 Disassembles the library once with objdump (x86-64, AT&T syntax), finds each expected
 export by its symbol (`<plant>_<scalar>_<function>`, see src/lib.rs), and checks every
@@ -11,7 +11,8 @@ integer-power helpers of compiler-builtins are allowed and listed; any other cal
 target outside the library, an indirect call or jump, or a missing symbol fails.
 A canary export with a loop must be found to branch, or the check itself is broken.
 Each function may also call sin, cos or sincos at most once per coordinate of its
-plant (`TRIG`). Prints one line per function and `N passed, M failed` last; exit status
+plant (`TRIG`); with `--no-calls` (a build with vsc's `branch-free-trig`), no function
+may call anything. Prints one line per function and `N passed, M failed` last; exit status
 1 on failure.
 """
 
@@ -167,22 +168,28 @@ def check(symbol, functions):
 
 
 def main():
-    if len(sys.argv) != 2:
+    arguments = sys.argv[1:]
+    no_calls = "--no-calls" in arguments
+    arguments = [a for a in arguments if a != "--no-calls"]
+    if len(arguments) != 1:
         sys.exit(__doc__)
-    functions = disassemble(sys.argv[1])
+    library = arguments[0]
+    functions = disassemble(library)
     expected = [f"{p}_{s}_{f}" for p in PLANTS for s in SCALARS for f in FUNCTIONS]
     found = sorted(name for name in functions if EXPORT.match(name))
     unlisted = sorted(set(found) - set(expected))
     passed, failed, all_calls = 0, 0, collections.Counter()
     for symbol in expected:
         if symbol not in functions:
-            print(f"FAIL {symbol}: no such symbol in {sys.argv[1]}")
+            print(f"FAIL {symbol}: no such symbol in {library}")
             failed += 1
             continue
         problems, calls, count = check(symbol, functions)
         all_calls.update(calls)
         plant = symbol.split("_")[0]
         trig = sum(k for name, k in calls.items() if name.rstrip("f") in ("sin", "cos", "sincos"))
+        if no_calls and calls:
+            problems.append(f"calls {', '.join(sorted(calls))}, but a build with branch-free-trig may call nothing")
         if trig > TRIG[plant]:
             problems.append(f"{trig} calls of sin, cos or sincos, more than one sincos per coordinate "
                             f"({TRIG[plant]})")
