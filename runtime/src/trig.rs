@@ -18,6 +18,11 @@
 //! Hand-written: libm's and std's are branchy by design (they select the reduction by
 //! the argument's size), and no crate offers a branch-free, `no_std` one.
 
+#![allow(
+    clippy::excessive_precision,
+    reason = "fdlibm's constants as published, to 21 significant digits; each is the double nearest to its digits"
+)]
+
 /// `1.5 · 2⁵²`: adding it rounds a double of magnitude below 2⁵¹ to an integer, which
 /// then sits in the low bits of the sum's mantissa.
 const ROUND: f64 = 6_755_399_441_055_744.0;
