@@ -11,7 +11,6 @@
 //! results are in docs/PERFORMANCE.md.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use vsc::reference::Reference;
@@ -143,17 +142,9 @@ fn laws(c: &mut Criterion) {
     steps(c, "PlanarArm3", cases::planar_arm3());
 }
 
-/// Modest times: the machine has two cores and is often busy compiling.
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(2))
-        .configure_from_args()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = cases::config();
     targets = laws
 }
 criterion_main!(benches);

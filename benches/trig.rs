@@ -11,7 +11,6 @@
 //! The spread between the fastest and the slowest state is the input dependence.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use vsc::{Ctc, TVsc};
@@ -63,17 +62,9 @@ fn laws(c: &mut Criterion) {
     group.finish();
 }
 
-/// Modest times: the machine has two cores and is often busy compiling.
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(1))
-        .configure_from_args()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = cases::config();
     targets = laws
 }
 criterion_main!(benches);

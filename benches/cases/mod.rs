@@ -9,8 +9,8 @@
 use std::fmt;
 use std::hint::black_box;
 
-use criterion::BenchmarkGroup;
 use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion};
 use vsc::nalgebra::{SMatrix, SVector};
 use vsc::{
     Ctc, CtcGains, NsVsc, NsVscGains, Real, ReferenceSample, Surface, TVsc, TVscGains,
@@ -358,4 +358,13 @@ pub fn assert_close(got: &[f64], want: &[f64], rel: f64, what: &str) {
             "{what}: entry {i} is {g}, expected {w} (relative tolerance {rel})"
         );
     }
+}
+
+/// Criterion's settings for every benchmark of vsc: modest times, as the machine has
+/// two cores and is often busy compiling.
+pub fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(2))
+        .configure_from_args()
 }

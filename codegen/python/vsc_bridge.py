@@ -864,37 +864,24 @@ class Diagnostics:
         return True
 
     def check_inertia(self):
-        """M symmetric and positive definite at every sample (eq. 18 needs both)."""
+        """M symmetric and positive definite at every sample (eq. 18 needs both).
+
+        M derived from energies (`kinetic`, `urdf`) is symmetric by construction, so
+        only its definiteness can fail there; its message speaks of the kinetic energy
+        and names a coordinate that moves no mass.
+        """
         values = self.evaluate(self.plant.M)
         field = self.plant.inertia_field
-        if field != "inertia":
-            # d2T/dq'2 is symmetric by construction: only definiteness can fail.
-            if not self.finite(field, values, f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}`"):
-                return
-            for q, mat in zip(self.samples, values):
-                eig = np.linalg.eigvalsh(mat)
-                if eig[0] <= 1e-12 * np.max(np.abs(eig)):
-                    diagonal = np.diag(mat)
-                    still = [name for name, d in zip(self.plant.coordinates, diagonal)
-                             if d <= 1e-12 * np.max(np.abs(eig))]
-                    hint = (f"the coordinate `{still[0]}` moves no mass (its diagonal entry is "
-                            f"{fmt(diagonal[self.plant.coordinates.index(still[0])])})" if still else
-                            "every coordinate must move some mass; check the signs and the parameters' "
-                            "nominal values")
-                    self.report(field, None,
-                                f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}` is not positive definite: its "
-                                f"smallest eigenvalue is {fmt(eig[0])} at {self.where(q)}; the kinetic energy must "
-                                f"be positive for every nonzero velocity, and {hint}")
-                    return
-            return
-        if not self.finite("inertia", values, "`inertia`"):
+        declared = field == "inertia"
+        what = "`inertia`" if declared else f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}`"
+        if not self.finite(field, values, what):
             return
         n, symmetric = self.plant.n, True
         for i in range(n):
             for j in range(i + 1, n):
                 for q, mat in zip(self.samples, values):
                     if abs(mat[i, j] - mat[j, i]) > 1e-9 * (1.0 + np.max(np.abs(mat))):
-                        self.report("inertia", [i, j],
+                        self.report(field, [i, j],
                                     f"`inertia` is not symmetric: entry [{i}][{j}] is {fmt(mat[i, j])} but entry "
                                     f"[{j}][{i}] is {fmt(mat[j, i])} at {self.where(q)}; an inertia matrix must "
                                     "equal its transpose, so write the same expression in both entries")
@@ -904,12 +891,21 @@ class Diagnostics:
             return
         for q, mat in zip(self.samples, values):
             eig = np.linalg.eigvalsh(mat)
-            if eig[0] <= 1e-12 * np.max(np.abs(eig)):
-                self.report("inertia", None,
-                            f"`inertia` is not positive definite: its smallest eigenvalue is {fmt(eig[0])} at "
-                            f"{self.where(q)}; an inertia matrix must be positive definite at every "
-                            "configuration (check the signs of its entries and the parameters' nominal values)")
-                return
+            if eig[0] > 1e-12 * np.max(np.abs(eig)):
+                continue
+            if declared:
+                advice = ("an inertia matrix must be positive definite at every configuration (check the signs of "
+                          "its entries and the parameters' nominal values)")
+            else:
+                still = [(name, d) for name, d in zip(self.plant.coordinates, np.diag(mat))
+                         if d <= 1e-12 * np.max(np.abs(eig))]
+                hint = (f"the coordinate `{still[0][0]}` moves no mass (its diagonal entry is {fmt(still[0][1])})"
+                        if still else "every coordinate must move some mass; check the signs and the parameters' "
+                        "nominal values")
+                advice = f"the kinetic energy must be positive for every nonzero velocity, and {hint}"
+            self.report(field, None, f"{what} is not positive definite: its smallest eigenvalue is {fmt(eig[0])} "
+                        f"at {self.where(q)}; {advice}")
+            return
 
     def check_constraint(self):
         """Every row of phi depends on q, and J has full row rank (eq. 5 needs A invertible).

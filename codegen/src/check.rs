@@ -83,10 +83,23 @@ fn declared_names(spec: &PlantSpec, errors: &mut Errors) -> BTreeMap<String, Kin
     for (name, kind) in declared {
         let text = name.to_string();
         if let Some(previous) = names.get(&text) {
+            // A URDF's names (its joints', and its links' mass parameters) come after
+            // the declared ones: say where the second one comes from.
+            let from_urdf = spec.dynamics.robot().is_some_and(|robot| {
+                (0..robot.bodies.len()).any(|b| robot.mass_parameter(b) == text)
+                    || robot.joints.contains(&text)
+            });
+            let fix = if from_urdf {
+                format!(
+                    "the URDF brings in `{text}` (a joint's coordinate, or a link's mass parameter `<link>_mass`); rename the declared one"
+                )
+            } else {
+                "every coordinate, velocity and parameter needs its own name".to_string()
+            };
             errors.push(Error::new(
                 name.span(),
                 format!(
-                    "duplicate name `{text}`: already declared as {}; every coordinate, velocity and parameter needs its own name",
+                    "duplicate name `{text}`: already declared as {}; {fix}",
                     Kind::describe(*previous)
                 ),
             ));

@@ -120,15 +120,10 @@ pub fn load(literal: &LitStr) -> syn::Result<Robot> {
     let parsed = urdf_rs::read_from_string(&text)
         .map_err(|e| fail(format!("`{relative}` is not a valid URDF: {e}")))?;
     let path = path.canonicalize().unwrap_or(path);
-    robot(&parsed, &path, &text)
-        .map(|robot| Robot {
-            written: relative.clone(),
-            ..robot
-        })
-        .map_err(|(line, message)| match line {
-            Some(line) => fail(format!("{relative}:{line}: {message}")),
-            None => fail(format!("{relative}: {message}")),
-        })
+    robot(&parsed, &path, &relative, &text).map_err(|(line, message)| match line {
+        Some(line) => fail(format!("{relative}:{line}: {message}")),
+        None => fail(format!("{relative}: {message}")),
+    })
 }
 
 /// Whether `name` can name a Rust item as written: an identifier, not a keyword, not
@@ -165,7 +160,12 @@ fn line_of(text: &str, element: &str, name: &str) -> Option<usize> {
         .map(|at| text[..at].matches('\n').count() + 1)
 }
 
-fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Problem> {
+fn robot(
+    parsed: &urdf_rs::Robot,
+    path: &Path,
+    written: &str,
+    text: &str,
+) -> Result<Robot, Problem> {
     let link_at = |name: &str, message: String| (line_of(text, "link", name), message);
     let joint_at = |name: &str, message: String| (line_of(text, "joint", name), message);
     if parsed.links.is_empty() {
@@ -311,7 +311,7 @@ fn robot(parsed: &urdf_rs::Robot, path: &Path, text: &str) -> Result<Robot, Prob
         bodies,
         joints,
         joint_lines,
-        written: String::new(),
+        written: written.to_string(),
     })
 }
 

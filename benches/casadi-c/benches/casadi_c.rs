@@ -17,7 +17,6 @@
 //! timed loop (`vsc_bench_casadi_c::Call`).
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use vsc::Parameters;
@@ -143,17 +142,9 @@ fn laws(c: &mut Criterion) {
     plant(c, "PlanarArm3", arm, &p);
 }
 
-/// Modest times: the machine has two cores and is often busy compiling.
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(2))
-        .configure_from_args()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = cases::config();
     targets = laws
 }
 criterion_main!(benches);
