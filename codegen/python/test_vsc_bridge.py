@@ -6,6 +6,7 @@ side reads) through a small interpreter, so the tests cover the whole protocol.
 Run with `/tmp/cv/bin/python -m unittest discover -s codegen/python` (CasADi 3.8.2).
 """
 
+import copy
 import json
 import math
 import os
@@ -164,6 +165,50 @@ def request(coords, params, inertia, bias, constraint, tangent, functions=None):
     }
 
 
+def as_nodes(req):
+    """The request with its nested EXPR trees replaced by the node table of protocol 4
+    (docs/BRIDGE.md), as the Rust side sends it: each distinct node once, after its
+    arguments. Anything that is not an expression object is passed on as a node, so
+    that malformed input still reaches the bridge's checks."""
+    req = copy.deepcopy(req)
+    nodes, index = [], {}
+
+    def intern(expr):
+        if isinstance(expr, dict) and isinstance(expr.get("args"), list):
+            expr = dict(expr, args=[intern(a) for a in expr["args"]])
+        key = json.dumps(expr, sort_keys=True)
+        if key not in index:
+            index[key] = len(nodes)
+            nodes.append(expr)
+        return index[key]
+
+    def entries(value):
+        return [entries(e) for e in value] if isinstance(value, list) else intern(value)
+
+    dynamics = req.get("dynamics")
+    if isinstance(dynamics, dict):
+        for key in ("inertia", "bias", "forces", "kinetic", "potential"):
+            if dynamics.get(key) is not None:
+                dynamics[key] = entries(dynamics[key])
+    for key in ("constraint", "tangent"):
+        if isinstance(req.get(key), list):
+            req[key] = entries(req[key])
+    req["nodes"] = nodes
+    if req.get("protocol") == 3:
+        req["protocol"] = 4
+    return req
+
+
+def respond(req):
+    """The bridge's response to a request written with nested EXPR trees."""
+    return vsc_bridge.respond(as_nodes(req))
+
+
+def plant_of(req):
+    """The bridge's Plant of a request written with nested EXPR trees."""
+    return vsc_bridge.Plant(as_nodes(req))
+
+
 def paper_request(functions=None):
     """The paper's plant of the Example (DESIGN.md, eq. 48-57)."""
     q1, q2, dq2 = v("q1"), v("q2"), v("dq2")
@@ -276,7 +321,7 @@ class Evaluator:
     """Run the bridge in-process on a request and evaluate its functions by name."""
 
     def __init__(self, req):
-        self.response = vsc_bridge.respond(req)
+        self.response = respond(req)
         self.by_name = {f["name"]: f for f in self.response["functions"]}
 
     def __call__(self, name, **groups):
@@ -653,10 +698,10 @@ class PaperLaws(Checks):
             req = paper_request({law: ALL[law]})
             req["tangent"] = None
             with self.assertRaisesRegex(vsc_bridge.BridgeError, f"function `{law}` needs a `tangent`"):
-                vsc_bridge.respond(req)
+                respond(req)
             req = paper_request({law: [grp for grp in ALL[law] if grp != "lambda"]})
             with self.assertRaisesRegex(vsc_bridge.BridgeError, "needs the input group `lambda`"):
-                vsc_bridge.respond(req)
+                respond(req)
 
     def test_inputs_column_major(self):
         """m_hat and n_hat enter by rows (M_hat |b|, N_hat 1): entry (i, j) is nonzero i + n j."""
@@ -853,7 +898,8 @@ class Arm(Checks):
         ]
         for arg, value, expanded in cases:
             for name, exact in (("sin", math.sin), ("cos", math.cos)):
-                sx = vsc_bridge.to_sx(fn(name, arg).json, symbols, "test", angles)
+                req = as_nodes({"constraint": [fn(name, arg).json]})
+                sx = vsc_bridge.Converter(req["nodes"], symbols, angles)(req["constraint"][0], "test")
                 f = ca.Function("f", [q1, q2, q3, k], [sx])
                 got = float(f(*(point[s] for s in (q1, q2, q3, k))))
                 self.assertAlmostEqual(got, exact(value), places=14)
@@ -978,7 +1024,7 @@ class Expressions(Checks):
                  fn("sinh", x), fn("cosh", x), fn("tanh", x)]
         req = request(["q1", "q2"], {}, [[1.0, 0], [0, 1.0]], [0, 0], [x], [y], {})
         req["constraint"] = j(exprs)
-        plant = vsc_bridge.Plant(req)
+        plant = plant_of(req)
         f = vsc_bridge.ca.Function("f", [plant.q], [plant.phi])
         a, b = -0.7, 1.3
         want = [a + b, a - b, a * b, a / b, -a, (a * a + 1) ** 0.5, math.sqrt(a * a + 2), math.sin(a),
@@ -988,7 +1034,7 @@ class Expressions(Checks):
         self.close(np.array(f([a, b]).full())[:, 0], want, 1e-14)
 
     def test_symbol_names(self):
-        plant = vsc_bridge.Plant(paper_request())
+        plant = plant_of(paper_request())
         self.assertEqual(str(plant.q), "[q1, q2]")
         self.assertEqual(str(plant.groups["u"]), "[u1, u2]")
         self.assertEqual(str(plant.groups["p"]), "[alpha, beta, gamma]")
@@ -998,7 +1044,7 @@ class Diagnostics(unittest.TestCase):
     """Model checks: each problem gives its diagnostic and no functions."""
 
     def diagnose(self, req):
-        r = vsc_bridge.respond(req)
+        r = respond(req)
         self.assertEqual(r["functions"], [])
         for d in r["diagnostics"]:
             self.assertTrue(d["message"][0] == "`" or d["message"][0].islower(), d["message"])
@@ -1076,13 +1122,13 @@ class CSource(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.plain = vsc_bridge.respond(arm_request())
+        cls.plain = respond(arm_request())
         cls.req = dict(arm_request(), c_source=True)
-        cls.with_c = vsc_bridge.respond(cls.req)
+        cls.with_c = respond(cls.req)
 
     def test_only_when_asked(self):
         self.assertNotIn("c_source", self.plain)
-        self.assertEqual(vsc_bridge.respond(dict(arm_request(), c_source=False)), self.plain)
+        self.assertEqual(respond(dict(arm_request(), c_source=False)), self.plain)
         self.assertEqual({k: v for k, v in self.with_c.items() if k != "c_source"}, self.plain)
 
     def test_exports_every_function(self):
@@ -1132,7 +1178,7 @@ class CSource(unittest.TestCase):
 
 
 def run_script(req, python=None, env=None):
-    return subprocess.run([python or sys.executable, str(SCRIPT)], input=json.dumps(req).encode(),
+    return subprocess.run([python or sys.executable, str(SCRIPT)], input=json.dumps(as_nodes(req)).encode(),
                           capture_output=True, env=env, timeout=120)
 
 
@@ -1149,7 +1195,7 @@ class Process(unittest.TestCase):
             self.assertEqual(res.returncode, 0, res.stderr.decode())
             outs.append(res.stdout)
         self.assertEqual(outs[0], outs[1])
-        self.assertEqual(json.loads(outs[0]), vsc_bridge.respond(req))
+        self.assertEqual(json.loads(outs[0]), respond(req))
 
     def test_function_order_follows_request(self):
         wanted = {k: ALL[k] for k in ("transform", "inertia", "contact_force")}
@@ -1179,16 +1225,16 @@ class Process(unittest.TestCase):
         req = paper_request({"inertia": ALL["inertia"]})
         req["functions"][0]["outputs"][0]["rows"] = 3
         with self.assertRaisesRegex(vsc_bridge.BridgeError, "output `M` is 2 x 2, 3 x 2 requested"):
-            vsc_bridge.respond(req)
+            respond(req)
         # A group declared with two shapes.
         req = paper_request({"t_vsc": ALL["t_vsc"], "ctc": ALL["ctc"]})
         g_f = next(i for i in req["functions"][1]["inputs"] if i["group"] == "g_f")
         g_f["rows"] = 2
         with self.assertRaisesRegex(vsc_bridge.BridgeError, "input `g_f` is 2 x 1, but 1 x 1 elsewhere"):
-            vsc_bridge.respond(req)
+            respond(req)
         # A law group's symbol has the shape the request gives it.
         req = paper_request({"ns_vsc": ALL["ns_vsc"]})
-        plant = vsc_bridge.Plant(req)
+        plant = plant_of(req)
         vsc_bridge.resolve(req, plant)
         self.assertEqual(plant.groups["m_hat"].shape, (2, 2))
 

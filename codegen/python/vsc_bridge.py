@@ -40,7 +40,8 @@ if ca.__version__ != CASADI_VERSION:
     sys.stderr.write(f"casadi {ca.__version__}\n")
     sys.exit(4)
 
-import json  # noqa: E402  (imported after the CasADi checks on purpose)
+import gc  # noqa: E402  (imported after the CasADi checks on purpose)
+import json  # noqa: E402
 import math  # noqa: E402
 import operator  # noqa: E402
 import random  # noqa: E402
@@ -49,7 +50,7 @@ from functools import cached_property  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-PROTOCOL = 3
+PROTOCOL = 4
 
 SAMPLE_SEED = 20240601
 """Seed of the sample points of the model checks."""
@@ -58,7 +59,7 @@ SAMPLE_COUNT = 8
 """Number of sample points of the model checks."""
 
 RECURSION_LIMIT = 20000
-"""Room for deeply nested EXPR trees (long sums) in json.load and to_sx."""
+"""Room for deeply nested EXPR trees (long sums) in json.load."""
 
 UNARY = {
     "neg": operator.neg,
@@ -102,96 +103,183 @@ def is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def angle_sum(expr, angles):
-    """The terms of `expr` if it is a sum and difference of the names in `angles`
-    (coordinates), each possibly negated, and number literals: ([(sign, name), ...],
-    constant); None otherwise."""
-    if not isinstance(expr, dict):
-        return None
-    if "var" in expr:
-        return ([(1, expr["var"])], 0.0) if expr["var"] in angles else None
-    if "lit" in expr:
-        return ([], float(expr["lit"])) if is_number(expr["lit"]) else None
-    op, args = expr.get("op"), expr.get("args")
-    if not isinstance(args, list):
-        return None
-    if op == "neg" and len(args) == 1:
-        inner = angle_sum(args[0], angles)
-        return None if inner is None else ([(-sign, name) for sign, name in inner[0]], -inner[1])
-    if op in ("add", "sub") and len(args) == 2:
-        left, right = angle_sum(args[0], angles), angle_sum(args[1], angles)
-        if left is None or right is None:
-            return None
-        sign = 1 if op == "add" else -1
-        return left[0] + [(sign * s, name) for s, name in right[0]], left[1] + sign * right[1]
-    return None
+class Converter:
+    """Converts the request's expression nodes (docs/BRIDGE.md, `nodes`) into CasADi SX
+    scalars, as one graph per plant.
 
+    The Rust side sends each distinct subexpression once, so a subexpression written
+    many times (a user's `(q2 + q3).cos()` in every entry of M) becomes one SX node,
+    built once, and CasADi works on a shared graph instead of trees: that is what keeps
+    the derivation of large plants near linear in the declaration's size. Nodes are
+    converted on demand, each once, by an iterative walk (nesting depth is limited only
+    by memory).
 
-def sin_cos_of_sum(terms, constant, symbols):
-    """(sin, cos) of sum(sign * symbols[name]) + constant by the angle-addition
-    formulas, from sin and cos of each coordinate alone: every law then evaluates one
-    sin/cos pair (one sincos) per coordinate instead of one per distinct sum."""
-    pairs = [(ca.sin(symbols[name]) if sign > 0 else -ca.sin(symbols[name]), ca.cos(symbols[name]))
-             for sign, name in terms]
-    if constant != 0.0:
-        pairs.append((ca.SX(math.sin(constant)), ca.SX(math.cos(constant))))
-    sin, cos = pairs[0]
-    for s, c in pairs[1:]:
-        sin, cos = sin * c + cos * s, cos * c - sin * s
-    return sin, cos
-
-
-def to_sx(expr, symbols, where, angles=frozenset()):
-    """Convert one EXPR of the request (docs/BRIDGE.md) into a CasADi SX scalar.
-
-    `symbols` maps declared names to SX symbols; `where` names the field for errors.
-    `sin` and `cos` of a sum of two or more of the `angles` (the coordinates), or of
-    one and a constant, are expanded by the angle-addition formulas (`sin_cos_of_sum`).
+    `symbols` maps declared names to SX expressions (it may grow, e.g. by the frames of
+    a robot, between calls). `sin` and `cos` of a sum of two or more of the `angles`
+    (the coordinates), or of one and a constant, are expanded by the angle-addition
+    formulas from sin and cos of each coordinate alone (`sin_cos_of_sum`): every law
+    then evaluates one sin/cos pair (one sincos) per coordinate instead of one per
+    distinct sum.
     """
-    if not isinstance(expr, dict):
-        raise BridgeError(f"{where}: expected an expression object, got {expr!r}")
-    if "lit" in expr:
-        value = expr["lit"]
-        if not is_number(value):
-            raise BridgeError(f"{where}: literal {value!r} is not a finite number")
-        return ca.SX(float(value))
-    if "var" in expr:
-        name = expr["var"]
-        if name not in symbols:
-            raise BridgeError(f"{where}: unknown variable `{name}`")
-        return symbols[name]
-    op = expr.get("op")
-    args = expr.get("args")
-    if not isinstance(args, list):
-        raise BridgeError(f"{where}: expression {expr!r} has no `lit`, `var` or `op` with `args`")
-    if op == "call" and expr.get("casadi") in ("sin", "cos") and len(args) == 1:
-        found = angle_sum(args[0], angles)
+
+    def __init__(self, nodes, symbols, angles=frozenset()):
+        if not isinstance(nodes, list):
+            raise BridgeError("`nodes` must be a list of expression nodes")
+        self.nodes = nodes
+        self.symbols = symbols
+        self.angles = angles
+        self.values = {}
+        """Node index -> its SX."""
+        self.sums = {}
+        """Node index -> its angle sum ([(sign, name), ...], constant), or None."""
+        self.trig = {}
+        """Coordinate name, or the terms and constant of an angle sum -> (sin, cos)."""
+
+    def __call__(self, index, where):
+        """The SX scalar of node `index`; `where` names the field for errors."""
+        self.node(index, where)
+        stack = [index]
+        while stack:
+            k = stack[-1]
+            if k in self.values:
+                stack.pop()
+                continue
+            node = self.nodes[k]
+            pending = [a for a in self.arguments(k, where) if a not in self.values]
+            if pending:
+                stack.extend(pending)
+                continue
+            stack.pop()
+            self.values[k] = self.convert_node(k, node, where)
+        return self.values[index]
+
+    def node(self, index, where):
+        """Node `index`, checked to be an expression object."""
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(self.nodes):
+            raise BridgeError(f"{where}: {index!r} is not the index of an expression node")
+        node = self.nodes[index]
+        if not isinstance(node, dict):
+            raise BridgeError(f"{where}: node {index} is not an expression object: {node!r}")
+        return node
+
+    def arguments(self, index, where):
+        """The argument indices of node `index` that its SX is built from: none for a
+        literal, a variable or an expanded sin/cos of an angle sum."""
+        node = self.node(index, where)
+        if "lit" in node or "var" in node or self.expanded_trig(index) is not None:
+            return []
+        args = node.get("args")
+        if not isinstance(args, list):
+            raise BridgeError(f"{where}: node {index} has no `lit`, `var` or `op` with `args`")
+        for a in args:
+            self.node(a, where)
+            if a >= index:
+                raise BridgeError(f"{where}: node {index} uses node {a}, which is not an earlier one")
+        return args
+
+    def convert_node(self, index, node, where):
+        """The SX of node `index`, its arguments converted."""
+        if "lit" in node:
+            value = node["lit"]
+            if not is_number(value):
+                raise BridgeError(f"{where}: literal {value!r} is not a finite number")
+            return ca.SX(float(value))
+        if "var" in node:
+            name = node["var"]
+            if name not in self.symbols:
+                raise BridgeError(f"{where}: unknown variable `{name}`")
+            return self.symbols[name]
+        expanded = self.expanded_trig(index)
+        if expanded is not None:
+            terms, constant = expanded
+            key = (tuple(terms), constant)
+            if key not in self.trig:
+                self.trig[key] = self.sin_cos_of_sum(terms, constant)
+            return self.trig[key][0 if node["casadi"] == "sin" else 1]
+        op = node.get("op")
+        args = [self.values[a] for a in node["args"]]
+        if op == "call":
+            name = node.get("casadi")
+            fun = getattr(ca, name, None) if isinstance(name, str) and not name.startswith("_") else None
+            if not callable(fun):
+                raise BridgeError(f"{where}: unknown CasADi function `{name}`")
+            try:
+                return fun(*args)
+            except (TypeError, NotImplementedError, RuntimeError) as error:
+                raise BridgeError(f"{where}: `casadi.{name}` on {len(args)} argument(s) failed: {error}") from None
+        if op == "powi":
+            n = node.get("n")
+            if len(args) != 1 or isinstance(n, bool) or not isinstance(n, int):
+                raise BridgeError(f"{where}: `powi` takes one argument and an integer `n`")
+            return args[0] ** n
+        if op in UNARY:
+            arity, fun = 1, UNARY[op]
+        elif op in BINARY:
+            arity, fun = 2, BINARY[op]
+        else:
+            raise BridgeError(f"{where}: unknown op `{op}`")
+        if len(args) != arity:
+            raise BridgeError(f"{where}: op `{op}` takes {arity} argument(s), got {len(args)}")
+        return fun(*args)
+
+    def expanded_trig(self, index):
+        """The angle sum of a `sin` or `cos` node to expand: its argument's terms and
+        constant when that is a sum of two or more coordinates, or of one and a
+        nonzero constant; None otherwise."""
+        node = self.nodes[index]
+        args = node.get("args")
+        if node.get("op") != "call" or node.get("casadi") not in ("sin", "cos") or not isinstance(args, list) \
+                or len(args) != 1:
+            return None
+        found = self.angle_sum(args[0])
         if found is not None and (len(found[0]) > 1 or (found[0] and found[1] != 0.0)):
-            sin, cos = sin_cos_of_sum(found[0], found[1], symbols)
-            return sin if expr["casadi"] == "sin" else cos
-    if op == "call":
-        name = expr.get("casadi")
-        fun = getattr(ca, name, None) if isinstance(name, str) and not name.startswith("_") else None
-        if not callable(fun):
-            raise BridgeError(f"{where}: unknown CasADi function `{name}`")
-        try:
-            return fun(*(to_sx(arg, symbols, where, angles) for arg in args))
-        except (TypeError, NotImplementedError, RuntimeError) as error:
-            raise BridgeError(f"{where}: `casadi.{name}` on {len(args)} argument(s) failed: {error}") from None
-    if op == "powi":
-        n = expr.get("n")
-        if len(args) != 1 or isinstance(n, bool) or not isinstance(n, int):
-            raise BridgeError(f"{where}: `powi` takes one argument and an integer `n`")
-        return to_sx(args[0], symbols, where, angles) ** n
-    if op in UNARY:
-        arity, fun = 1, UNARY[op]
-    elif op in BINARY:
-        arity, fun = 2, BINARY[op]
-    else:
-        raise BridgeError(f"{where}: unknown op `{op}`")
-    if len(args) != arity:
-        raise BridgeError(f"{where}: op `{op}` takes {arity} argument(s), got {len(args)}")
-    return fun(*(to_sx(arg, symbols, where, angles) for arg in args))
+            return found
+        return None
+
+    def angle_sum(self, index):
+        """The terms of node `index` if it is a sum and difference of the coordinates,
+        each possibly negated, and number literals: ([(sign, name), ...], constant);
+        None otherwise."""
+        if index in self.sums:
+            return self.sums[index]
+        node = self.nodes[index] if isinstance(index, int) and 0 <= index < len(self.nodes) else None
+        found = None
+        if not isinstance(node, dict):
+            pass
+        elif "var" in node:
+            found = ([(1, node["var"])], 0.0) if node["var"] in self.angles else None
+        elif "lit" in node:
+            found = ([], float(node["lit"])) if is_number(node["lit"]) else None
+        else:
+            op, args = node.get("op"), node.get("args")
+            if isinstance(args, list) and all(isinstance(a, int) and a < index for a in args):
+                if op == "neg" and len(args) == 1:
+                    inner = self.angle_sum(args[0])
+                    if inner is not None:
+                        found = ([(-sign, name) for sign, name in inner[0]], -inner[1])
+                elif op in ("add", "sub") and len(args) == 2:
+                    left, right = self.angle_sum(args[0]), self.angle_sum(args[1])
+                    if left is not None and right is not None:
+                        sign = 1 if op == "add" else -1
+                        found = (left[0] + [(sign * s, name) for s, name in right[0]], left[1] + sign * right[1])
+        self.sums[index] = found
+        return found
+
+    def sin_cos_of_sum(self, terms, constant):
+        """(sin, cos) of sum(sign * symbols[name]) + constant by the angle-addition
+        formulas, from sin and cos of each coordinate alone."""
+        pairs = []
+        for sign, name in terms:
+            if name not in self.trig:
+                self.trig[name] = (ca.sin(self.symbols[name]), ca.cos(self.symbols[name]))
+            sin, cos = self.trig[name]
+            pairs.append((sin if sign > 0 else -sin, cos))
+        if constant != 0.0:
+            pairs.append((ca.SX(math.sin(constant)), ca.SX(math.cos(constant))))
+        sin, cos = pairs[0]
+        for s, c in pairs[1:]:
+            sin, cos = sin * c + cos * s, cos * c - sin * s
+        return sin, cos
 
 
 def column(items):
@@ -361,6 +449,7 @@ class Plant:
         p_syms = [ca.SX.sym(name) for name in par_names]
         symbols = dict(zip(declared, q_syms + qd_syms + p_syms))
         self.q, self.qd = column(q_syms), column(qd_syms)
+        self.convert = Converter(request.get("nodes"), symbols, self.angles)
         self.groups = Groups({
             "q": self.q,
             "qd": self.qd,
@@ -376,19 +465,19 @@ class Plant:
             inertia = expr_list(dynamics, "inertia", n)
             if not all(isinstance(row, list) and len(row) == n for row in inertia):
                 raise BridgeError(f"`inertia` must be {n} rows of {n} expressions")
-            self.M = matrix([[to_sx(e, symbols, f"inertia[{i}][{j}]", self.angles) for j, e in enumerate(row)]
+            self.M = matrix([[self.convert(e, f"inertia[{i}][{j}]") for j, e in enumerate(row)]
                              for i, row in enumerate(inertia)])
             self.M_of_velocity = None
             bias = expr_list(dynamics, "bias", n)
-            self.F = column([to_sx(e, symbols, f"bias[{i}]", self.angles) for i, e in enumerate(bias)])
+            self.F = column([self.convert(e, f"bias[{i}]") for i, e in enumerate(bias)])
         elif "robot" in dynamics:
             self.inertia_field = "urdf"
             kinetic, potential = self.robot(dynamics, symbols)
             self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
         elif "kinetic" in dynamics:
             self.inertia_field = "kinetic"
-            kinetic = to_sx(dynamics["kinetic"], symbols, "kinetic", self.angles)
-            potential = to_sx(dynamics["potential"], symbols, "potential", self.angles)
+            kinetic = self.convert(dynamics["kinetic"], "kinetic")
+            potential = self.convert(dynamics["potential"], "potential")
             self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
         else:
             raise BridgeError("`dynamics` must have `inertia` and `bias`, or `kinetic` and `potential`")
@@ -396,13 +485,13 @@ class Plant:
         if not constraint:
             raise BridgeError("`constraint` must have at least one row")
         self.m = len(constraint)
-        self.phi = column([to_sx(e, symbols, f"constraint[{i}]", self.angles) for i, e in enumerate(constraint)])
+        self.phi = column([self.convert(e, f"constraint[{i}]") for i, e in enumerate(constraint)])
         tangent = request.get("tangent")
         if tangent is None:
             self.X2 = None
         else:
             tangent = expr_list(request, "tangent", None)
-            self.X2 = column([to_sx(e, symbols, f"tangent[{i}]", self.angles) for i, e in enumerate(tangent)])
+            self.X2 = column([self.convert(e, f"tangent[{i}]") for i, e in enumerate(tangent)])
 
     def robot(self, dynamics, symbols):
         """T and V of a URDF robot's links, binding each link's frame in `symbols`.
@@ -455,7 +544,7 @@ class Plant:
         if dynamics.get("forces") is None:
             return ca.SX.zeros(self.n, 1)
         forces = expr_list(dynamics, "forces", self.n)
-        return column([to_sx(e, symbols, f"forces[{i}]", self.angles) for i, e in enumerate(forces)])
+        return column([self.convert(e, f"forces[{i}]") for i, e in enumerate(forces)])
 
     def lagrange(self, kinetic, potential, forces):
         """M and F of eq. (1) from Lagrange's equations d/dt dT/dq' - dT/dq + dV/dq = Q:
@@ -1001,6 +1090,10 @@ def respond(request):
 
 def main():
     """Read the request from stdin, write the response to stdout."""
+    # A short-lived batch run whose request and CasADi graph are millions of objects
+    # that live to the end: the cyclic collector would rescan them again and again
+    # (over a third of a large plant's time) and has nothing to free.
+    gc.disable()
     sys.setrecursionlimit(RECURSION_LIMIT)
     try:
         request = json.load(sys.stdin)

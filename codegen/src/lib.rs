@@ -204,7 +204,7 @@ pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<Str
     let spec = &spec.inlined();
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();
     let mut request = bridge::request(spec, &items);
-    request["c_source"] = serde_json::Value::Bool(true);
+    request.c_source = true;
     let (response, c_source) = bridge::derive_with_c_source(&request, settings)
         .map_err(|e| Error::new(spec.name.span(), e))?;
     diagnostics(spec, &response.diagnostics)?;

@@ -335,8 +335,11 @@ impl PlantSpec {
     /// The spec with every use of a definition replaced by its expression (definitions
     /// inlined into later ones first), and no definitions left: what the bridge and
     /// the raw model see. Call it on a checked spec: a name that is no definition is
-    /// left as it is.
-    pub fn inlined(&self) -> PlantSpec {
+    /// left as it is. Without definitions that is the spec itself, borrowed.
+    pub fn inlined(&self) -> std::borrow::Cow<'_, PlantSpec> {
+        if self.definitions.value.is_empty() {
+            return std::borrow::Cow::Borrowed(self);
+        }
         let mut values: std::collections::BTreeMap<String, Expr> = Default::default();
         for definition in &self.definitions.value {
             let expr = substitute(&definition.entry.expr, &values);
@@ -387,13 +390,18 @@ impl PlantSpec {
                 forces: forces.as_ref().map(entries),
             },
         };
-        PlantSpec {
+        std::borrow::Cow::Owned(PlantSpec {
+            docs: self.docs.clone(),
+            vis: self.vis.clone(),
+            name: self.name.clone(),
+            coordinates: self.coordinates.clone(),
+            velocities: self.velocities.clone(),
+            parameters: self.parameters.clone(),
+            definitions: Field::synthetic(Vec::new()),
             dynamics,
             constraint: entries(&self.constraint),
             tangent: self.tangent.as_ref().map(entries),
-            definitions: Field::synthetic(Vec::new()),
-            ..self.clone()
-        }
+        })
     }
 
     /// Number of coordinates n.

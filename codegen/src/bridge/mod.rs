@@ -9,7 +9,7 @@ mod settings;
 
 use std::fmt;
 
-pub use request::request;
+pub use request::{Request, request};
 pub use response::{Diagnostic, Instruction, Response, Tape};
 pub use settings::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
 
@@ -136,7 +136,7 @@ impl std::error::Error for BridgeError {}
 /// # Errors
 ///
 /// Every way running Python can fail, each as a [`BridgeError`] that says how to fix it.
-pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Response, BridgeError> {
+pub fn derive(request: &Request, settings: &Settings) -> Result<Response, BridgeError> {
     parse(&respond(request, settings)?)
 }
 
@@ -149,7 +149,7 @@ pub fn derive(request: &serde_json::Value, settings: &Settings) -> Result<Respon
 /// As [`derive`].
 #[cfg(feature = "bench")]
 pub fn derive_with_c_source(
-    request: &serde_json::Value,
+    request: &Request,
     settings: &Settings,
 ) -> Result<(Response, Option<String>), BridgeError> {
     #[derive(serde::Deserialize)]
@@ -166,8 +166,9 @@ pub fn derive_with_c_source(
 
 /// The response text for `request`, from the cache or from a run of the bridge script
 /// (checked to parse before it is cached).
-fn respond(request: &serde_json::Value, settings: &Settings) -> Result<String, BridgeError> {
-    let text = request.to_string();
+fn respond(request: &Request, settings: &Settings) -> Result<String, BridgeError> {
+    let text = serde_json::to_string(request)
+        .expect("a request serializes: its maps have string keys and nothing else can fail");
     let key = cache::key(&text);
     if let Some(response) = settings
         .use_cache

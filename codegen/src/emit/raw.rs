@@ -3,7 +3,7 @@
 
 use std::collections::BTreeSet;
 
-use proc_macro2::{Ident, Literal, TokenStream};
+use proc_macro2::{Delimiter, Group, Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
 
 use super::constants::literal;
@@ -249,7 +249,7 @@ fn raw_robot(
 /// The body of a raw function returning the one expression `entry`.
 fn raw_scalar(spec: &PlantSpec, entry: &Entry, with_velocities: bool) -> TokenStream {
     let bindings = raw_bindings(spec, &[entry], with_velocities);
-    let value = raw_expr(&entry.expr, spec.dynamics.robot()).0;
+    let value = raw_expr(&entry.expr, spec.dynamics.robot());
     quote! {
         #bindings
         #value
@@ -279,7 +279,7 @@ fn raw_entries(spec: &PlantSpec, entries: &[&Entry]) -> (TokenStream, Vec<Ident>
     let robot = spec.dynamics.robot();
     let names: Vec<Ident> = (0..entries.len()).map(temp).collect();
     let values = entries.iter().zip(&names).map(|(entry, name)| {
-        let value = raw_expr(&entry.expr, robot).0;
+        let value = raw_expr(&entry.expr, robot);
         quote!(let #name = #value;)
     });
     (quote!(#(#values)*), names)
@@ -354,22 +354,42 @@ const PRODUCT: u8 = 2;
 const UNARY: u8 = 3;
 const POSTFIX: u8 = 4;
 
-/// `e` as Rust over `S: ModelScalar`, with its binding strength.
-fn raw_expr(e: &Expr, robot: Option<&Robot>) -> (TokenStream, u8) {
-    let at_least = |e: &Expr, strength: u8| {
-        let (tokens, s) = raw_expr(e, robot);
-        if s >= strength {
-            tokens
-        } else {
-            quote!((#tokens))
-        }
-    };
+/// `e` as Rust over `S: ModelScalar`.
+fn raw_expr(e: &Expr, robot: Option<&Robot>) -> TokenStream {
+    let mut tokens = TokenStream::new();
+    write_expr(e, robot, &mut tokens);
+    tokens
+}
+
+/// How strongly `e`'s emitted form binds (its outermost operator).
+fn strength(e: &Expr) -> u8 {
+    match e {
+        Expr::Neg(_) => UNARY,
+        Expr::Binary(BinaryOp::Add | BinaryOp::Sub, ..) => SUM,
+        Expr::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => PRODUCT,
+        _ => POSTFIX,
+    }
+}
+
+/// Appends `e`, in parentheses if it binds less strongly than `at_least`.
+fn write_operand(e: &Expr, at_least: u8, robot: Option<&Robot>, out: &mut TokenStream) {
+    if strength(e) >= at_least {
+        write_expr(e, robot, out);
+    } else {
+        let inner = raw_expr(e, robot);
+        out.extend([TokenTree::Group(Group::new(Delimiter::Parenthesis, inner))]);
+    }
+}
+
+/// Appends `e` to `out`. Each node's tokens are written once, in place: building
+/// `quote!(#a + #b)` level by level would copy a long sum's tokens once per term.
+fn write_expr(e: &Expr, robot: Option<&Robot>, out: &mut TokenStream) {
     match e {
         Expr::Literal(value) => {
             let value = literal(*value);
-            (quote!(S::from_f64(#value)), POSTFIX)
+            out.extend(quote!(S::from_f64(#value)));
         }
-        Expr::Name(name) => (quote!(#name), POSTFIX),
+        Expr::Name(name) => out.extend(quote!(#name)),
         Expr::Frame(link, component) => {
             let body = count(
                 robot
@@ -386,11 +406,11 @@ fn raw_expr(e: &Expr, robot: Option<&Robot>) -> (TokenStream, u8) {
                     quote!(rotation[#i][#j])
                 }
             };
-            (quote!(frames[#body].#entry), POSTFIX)
+            out.extend(quote!(frames[#body].#entry));
         }
         Expr::Neg(a) => {
-            let a = at_least(a, UNARY);
-            (quote!(-#a), UNARY)
+            out.extend(quote!(-));
+            write_operand(a, UNARY, robot, out);
         }
         Expr::Binary(op, a, b) => {
             let (strength, symbol) = match op {
@@ -399,25 +419,25 @@ fn raw_expr(e: &Expr, robot: Option<&Robot>) -> (TokenStream, u8) {
                 BinaryOp::Mul => (PRODUCT, quote!(*)),
                 BinaryOp::Div => (PRODUCT, quote!(/)),
             };
-            let a = at_least(a, strength);
-            let b = at_least(b, strength + 1);
-            (quote!(#a #symbol #b), strength)
+            write_operand(a, strength, robot, out);
+            out.extend(symbol);
+            write_operand(b, strength + 1, robot, out);
         }
         Expr::Powi(a, n) => {
-            let a = at_least(a, POSTFIX);
+            write_operand(a, POSTFIX, robot, out);
             let n = Literal::i32_unsuffixed(*n);
-            (quote!(#a.powi(#n)), POSTFIX)
+            out.extend(quote!(.powi(#n)));
         }
         Expr::Powf(a, b) => {
-            let a = at_least(a, POSTFIX);
-            let b = raw_expr(b, robot).0;
-            (quote!(#a.powf(#b)), POSTFIX)
+            write_operand(a, POSTFIX, robot, out);
+            let b = raw_expr(b, robot);
+            out.extend(quote!(.powf(#b)));
         }
         Expr::Call(function, args) => {
-            let receiver = at_least(&args[0], POSTFIX);
-            let rest = args[1..].iter().map(|a| raw_expr(a, robot).0);
+            write_operand(&args[0], POSTFIX, robot, out);
+            let rest = args[1..].iter().map(|a| raw_expr(a, robot));
             let method = format_ident!("{}", function.name);
-            (quote!(#receiver.#method(#(#rest),*)), POSTFIX)
+            out.extend(quote!(.#method(#(#rest),*)));
         }
     }
 }
