@@ -126,6 +126,12 @@ pub fn method_source_len(spec: &PlantSpec, item: &Item, program: &Program) -> us
     emit::method_source_len(spec, item, program)
 }
 
+/// How many statements of `item`'s program depend on nothing but the parameters and
+/// constants ([`Program::parameter_only`]), for size reports.
+pub fn parameter_only_statements(item: &Item, program: &Program) -> usize {
+    program.parameter_only(|position| item.inputs.get(position) == Some(&items::Input::P))
+}
+
 /// Checks `spec` and derives every item it gets as a straight-line program.
 ///
 /// # Errors

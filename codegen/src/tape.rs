@@ -75,6 +75,23 @@ pub struct Program {
     pub outputs: Vec<Output>,
 }
 
+impl Program {
+    /// How many statements depend on nothing but the parameters and constants, the
+    /// inputs at the positions where `is_parameter` holds: work redone on every call
+    /// although it changes only with the parameters (`vsc-expand --stats`).
+    pub fn parameter_only(&self, is_parameter: impl Fn(usize) -> bool) -> usize {
+        let mut only = Vec::with_capacity(self.statements.len());
+        for statement in &self.statements {
+            only.push(statement.args.iter().all(|a| match *a {
+                Operand::Input { input, .. } => is_parameter(input),
+                Operand::Constant(_) => true,
+                Operand::Temp(k) => only[k],
+            }));
+        }
+        only.into_iter().filter(|&p| p).count()
+    }
+}
+
 /// One output of a [`Program`]: its shape and its entries, dense and column-major
 /// (`None` is a structural zero).
 #[derive(Clone, Debug, PartialEq)]

@@ -6,8 +6,9 @@
 //! ```
 //!
 //! With `--stats` it prints, instead of the code, each generated function's size
-//! (arithmetic operations after dead-code elimination, and emitted source bytes) and
-//! the expansion time cold (Python runs, no cache) and warm (cache hit).
+//! (arithmetic operations after dead-code elimination, how many of them depend on the
+//! parameters alone, and emitted source bytes) and the expansion time cold (Python
+//! runs, no cache) and warm (cache hit).
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -133,15 +134,16 @@ fn print_stats(spec: &vsc_codegen::PlantSpec, settings: &vsc_codegen::Settings) 
     match vsc_codegen::derive(spec, settings) {
         Ok(programs) => {
             println!(
-                "  {:<22} {:>10} {:>14}",
-                "function", "operations", "emitted bytes"
+                "  {:<22} {:>10} {:>14} {:>14}",
+                "function", "operations", "parameter-only", "emitted bytes"
             );
             for (item, program) in &programs {
                 let bytes = vsc_codegen::method_source_len(spec, item, program);
                 println!(
-                    "  {:<22} {:>10} {:>14}",
+                    "  {:<22} {:>10} {:>14} {:>14}",
                     item.name,
                     program.statements.len(),
+                    vsc_codegen::parameter_only_statements(item, program),
                     bytes
                 );
             }
