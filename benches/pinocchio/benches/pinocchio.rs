@@ -242,15 +242,14 @@ where
 fn benches(c: &mut Criterion) {
     let arm = cases::planar_arm3();
     let p = &arm.0;
-    let parameters = [p.m1, p.m2, p.m3, p.l1, p.l2, p.l3, p.g];
+    let robot = Robot::PlanarChain {
+        masses: vec![p.m1, p.m2, p.m3],
+        lengths: vec![p.l1, p.l2, p.l3],
+        gravity: p.g,
+    };
     // φ = (y of the end, q1 + q2 + q3 − θ): the tool's height and its angle about z.
     let rows = [Row::Position(1), Row::Angle(2)];
-    plant(
-        c,
-        "PlanarArm3",
-        arm,
-        Pinocchio::new(Robot::PlanarArm3(parameters), &rows),
-    );
+    plant(c, "PlanarArm3", arm, Pinocchio::new(robot, &rows));
 
     let rows = [Row::Position(2), Row::Rotation(0, 2)];
     plant(
@@ -277,9 +276,62 @@ fn benches(c: &mut Criterion) {
     );
 }
 
+/// λ of the planar n-link chain (`vsc_codegen::chain::planar_chain(n)`, point masses,
+/// its end on the line y = h), generated and by each Pinocchio route: where the O(n)
+/// algorithms catch up with the expanded code.
+/// `p` are the chain's parameters (m1 … mn, l1 … ln, g, h).
+fn chain<P, const N: usize, const K: usize>(c: &mut Criterion, plant: P, p: &[f64])
+where
+    P: TransformedPlant<f64, N, 1, K>,
+{
+    // The state of benches/scaling (a gentle arc, well in front of the base), moved
+    // onto the line.
+    let start = std::array::from_fn(|i| {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        0.3 * sign / (1.0 + i as f64) + 0.1
+    });
+    let q = on_manifold(&plant, start);
+    let case = Case::<f64, N, 1, K>::new(&plant, q, [0.2; K]);
+    let robot = Robot::PlanarChain {
+        masses: p[..N].to_vec(),
+        lengths: p[N..2 * N].to_vec(),
+        gravity: p[2 * N],
+    };
+    let mut pinocchio = Pinocchio::new(robot, &[Row::Position(1)]);
+    pinocchio.set_state(case.q.as_slice(), case.qd.as_slice(), case.u.as_slice());
+    let name = format!("PlanarChain{N}");
+    check(&name, &plant, &case, &mut pinocchio);
+    let pin = &mut pinocchio;
+    let mut group = c.benchmark_group(format!("{name}/lambda"));
+    generated(&mut group, &plant, &case, |p, x| {
+        p.contact_force(&x.q, &x.qd, &x.u)
+    });
+    group.bench_function("pinocchio_llt", |b| {
+        b.iter(|| black_box(&mut *pin).lambda())
+    });
+    group.bench_function("pinocchio_fd", |b| {
+        b.iter(|| black_box(&mut *pin).lambda_forward_dynamics())
+    });
+    group.bench_function("pinocchio_sparse", |b| {
+        b.iter(|| black_box(&mut *pin).lambda_sparse())
+    });
+    group.finish();
+}
+
+fn chains(c: &mut Criterion) {
+    macro_rules! time {
+        ($chain:ident, $n:literal, $k:literal) => {
+            let plant = vsc_bench_pinocchio::chains::$chain::<f64>::default();
+            let p = vsc::Parameters::parameters(&plant);
+            chain::<_, $n, $k>(c, plant, &p);
+        };
+    }
+    vsc_bench_pinocchio::for_each_chain!(time);
+}
+
 criterion_group! {
     name = pinocchio;
     config = cases::config();
-    targets = benches
+    targets = benches, chains
 }
 criterion_main!(pinocchio);

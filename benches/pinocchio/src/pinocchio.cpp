@@ -106,19 +106,21 @@ struct Robot {
 
 extern "C" {
 
-/// The robot `which` (0 PlanarArm3 point masses built from `parameters` = m1, m2, m3,
-/// l1, l2, l3, g; 1 planar3.urdf, 2 spatial3.urdf, 3 arm6.urdf) with its constraint rows
+/// The robot `which` (0 a planar chain of point masses built from `parameters` = n,
+/// m1 … mn, l1 … ln, g; 1 planar3.urdf, 2 spatial3.urdf, 3 arm6.urdf) with its constraint rows
 /// (`kinds`, `axes`, `columns`, `m` of them); null for an unknown robot.
 void *vscpin_new(int which, const double *parameters, int m, const int *kinds, const int *axes, const int *columns) {
   pinocchio::Model model;
   switch (which) {
     case 0: {
-      // Revolute z joints, links along x of lengths l1, l2, l3, a point mass at the end
-      // of each link (zero rotational inertia), gravity −g along y: PlanarArm3 of
-      // tests/common/plants.rs.
-      const double *mass = parameters, *length = parameters + 3, g = parameters[6];
+      // A planar chain of n links: revolute z joints, links along x of lengths l_a, a
+      // point mass m_a at the end of each (zero rotational inertia), gravity −g along
+      // y; `tool` at the end of the last link. PlanarArm3 of tests/common/plants.rs is
+      // n = 3, the chains of vsc_codegen::chain::planar_chain any n.
+      const int links = static_cast<int>(parameters[0]);
+      const double *mass = parameters + 1, *length = parameters + 1 + links, g = parameters[1 + 2 * links];
       pinocchio::JointIndex parent = 0;
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < links; ++i) {
         const Eigen::Vector3d offset(i == 0 ? 0.0 : length[i - 1], 0.0, 0.0);
         parent = model.addJoint(parent, pinocchio::JointModelRZ(),
                                 pinocchio::SE3(Eigen::Matrix3d::Identity(), offset), "q" + std::to_string(i + 1));
@@ -127,7 +129,8 @@ void *vscpin_new(int which, const double *parameters, int m, const int *kinds, c
             pinocchio::SE3::Identity());
       }
       model.addFrame(pinocchio::Frame(
-          "tool", parent, 0, pinocchio::SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(length[2], 0.0, 0.0)),
+          "tool", parent, 0,
+          pinocchio::SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(length[links - 1], 0.0, 0.0)),
           pinocchio::OP_FRAME));
       model.gravity.linear(Eigen::Vector3d(0.0, -g, 0.0));
       break;
