@@ -95,3 +95,27 @@ fn every_function_of_the_language_matches_the_reference() {
         }
     }
 }
+
+/// Declares a plant whose inertia is `$scale * 2.0`: inside `macro_rules!`, `$scale`
+/// is one operand however it is written (`1.0 + 1.0` is 2, not 1 + 2 · 1).
+macro_rules! scaled_bead {
+    ($name:ident, $scale:expr) => {
+        vsc::plant! {
+            pub struct $name {
+                coordinates: [x, y],
+                velocities: [dx, dy],
+                inertia: [[$scale * 2.0, 0.0], [0.0, 1.0]],
+                bias: [0.0, 1.0],
+                constraint: [y - x.powi(2)],
+            }
+        }
+    };
+}
+
+scaled_bead!(ScaledBead, 1.0 + 1.0);
+
+#[test]
+fn a_macro_rules_fragment_keeps_its_grouping() {
+    let m = ScaledBead::<f64>::default().inertia(&Vector2::new(0.3, 0.09));
+    assert_eq!(m[(0, 0)], 4.0);
+}
