@@ -13,6 +13,10 @@ use std::ffi::{c_int, c_void};
     unused_parens,
     reason = "the macro's expansion as source text; rustc does not lint it when the macro emits it"
 )]
+#[allow(
+    clippy::let_and_return,
+    reason = "the last run of a grouped function, `{ let w = ...; (w) }`, as the macro emits it"
+)]
 pub mod chains {
     include!(concat!(env!("OUT_DIR"), "/chains.rs"));
 }
