@@ -105,6 +105,11 @@ fn statements(len: usize, emit: impl Fn(usize) -> TokenStream) -> Vec<TokenStrea
         .step_by(run)
         .map(|start| {
             let run = start..(start + run).min(len);
+            if run.len() == 1 {
+                // A last run of one statement stays a plain `let` (a block around it
+                // would be `let (w) = { let w = ...; (w) };`).
+                return emit(start);
+            }
             let names: Vec<Ident> = run.clone().map(temp).collect();
             let lets = run.map(&emit);
             quote! {
@@ -309,5 +314,40 @@ fn bindings(spec: &PlantSpec, item: &Item, program: &Program) -> TokenStream {
     quote! {
         #(#reserved)*
         #declared
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{statements, temp};
+    use quote::quote;
+
+    fn emitted(len: usize) -> Vec<String> {
+        statements(len, |k| {
+            let w = temp(k);
+            quote!(let #w = 0.0;)
+        })
+        .iter()
+        .map(ToString::to_string)
+        .collect()
+    }
+
+    #[test]
+    fn every_statement_is_emitted_once_in_order_and_a_lone_last_one_flat() {
+        for len in [1000, 1001, 1025, 2049] {
+            let text = emitted(len).join(" ");
+            let mut at = 0;
+            for k in 0..len {
+                let definition = format!("let w{k} = 0.0 ;");
+                let found = text[at..].find(&definition).map(|i| at + i);
+                let found =
+                    found.unwrap_or_else(|| panic!("w{k} of {len}: missing or out of order"));
+                assert_eq!(text.matches(&definition).count(), 1, "w{k} of {len}");
+                at = found;
+            }
+        }
+        // 1025 = 16 runs of 64 and one statement: that one is not wrapped in a block.
+        assert_eq!(emitted(1025).last().unwrap(), "let w1024 = 0.0 ;");
+        assert_eq!(emitted(1000).len(), 1000);
     }
 }
