@@ -907,6 +907,29 @@ class Arm(Checks):
                 direct = calls.count(ca.OP_SIN) + calls.count(ca.OP_COS) == 1
                 self.assertEqual(not direct, expanded, (name, arg.json))
 
+    def test_malformed_node_tables_are_refused(self):
+        """A node may use only earlier nodes, by index; anything else is an error that
+        names the field, never a crash or a cycle."""
+        req = as_nodes(paper_request())
+        bad = [
+            ("forward", lambda r: r["nodes"].append({"op": "neg", "args": [len(r["nodes"]) + 1]})),
+            ("itself", lambda r: r["nodes"].append({"op": "neg", "args": [len(r["nodes"])]})),
+            ("out of range", lambda r: r["nodes"].append({"op": "neg", "args": [10 ** 9]})),
+            ("not an index", lambda r: r["nodes"].append({"op": "neg", "args": ["q1"]})),
+            ("not an object", lambda r: r["nodes"].append("q1")),
+        ]
+        for name, spoil in bad:
+            broken = copy.deepcopy(req)
+            spoil(broken)
+            broken["constraint"] = [len(broken["nodes"]) - 1]
+            with self.assertRaises(vsc_bridge.BridgeError, msg=name) as caught:
+                vsc_bridge.respond(broken)
+            self.assertIn("constraint[0]", str(caught.exception), name)
+        broken = copy.deepcopy(req)
+        broken["constraint"] = [len(broken["nodes"])]
+        with self.assertRaisesRegex(vsc_bridge.BridgeError, "not the index of an expression node"):
+            vsc_bridge.respond(broken)
+
     def test_householder_with_zero_pivot(self):
         """Where D[0][0] = dphi/dq1 = 0 the branch-free Householder step still inverts D."""
         p = np.array(list(ARM_P.values()))

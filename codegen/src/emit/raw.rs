@@ -413,11 +413,12 @@ fn write_expr(e: &Expr, robot: Option<&Robot>, out: &mut TokenStream) {
             write_operand(a, UNARY, robot, out);
         }
         Expr::Binary(op, a, b) => {
-            let (strength, symbol) = match op {
-                BinaryOp::Add => (SUM, quote!(+)),
-                BinaryOp::Sub => (SUM, quote!(-)),
-                BinaryOp::Mul => (PRODUCT, quote!(*)),
-                BinaryOp::Div => (PRODUCT, quote!(/)),
+            let strength = strength(e);
+            let symbol = match op {
+                BinaryOp::Add => quote!(+),
+                BinaryOp::Sub => quote!(-),
+                BinaryOp::Mul => quote!(*),
+                BinaryOp::Div => quote!(/),
             };
             write_operand(a, strength, robot, out);
             out.extend(symbol);
