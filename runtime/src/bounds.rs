@@ -141,6 +141,11 @@
 //! let w_hat = bounds.w_hat(1.2); // 1.2 · 17.8
 //! ```
 
+mod branch_bound;
+mod certified;
+mod dual;
+mod enclosure;
+mod interval;
 mod manifold;
 mod search;
 #[cfg(all(test, feature = "reference"))]
@@ -153,6 +158,12 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::dense::solve;
 use crate::{NsVscGains, Parameters, Plant, TransformedPlant};
+pub use certified::{
+    Certification, Certified, CertifiedTransformed, SlidingBox, certify_sliding,
+    certify_transformed,
+};
+pub use dual::Dual;
+pub use interval::{Interval, LIBM_ULPS};
 pub use manifold::manifold_point;
 
 /// The most non-degenerate dimensions a search box may have: all `2^d` corners are
@@ -162,42 +173,6 @@ pub const MAX_CORNER_DIMENSIONS: usize = 20;
 /// The relative step of the central differences for `Ṁ`, about `ε^(1/3)`: the largest
 /// joint moves by `DERIVATIVE_STEP · max(1, ‖q‖∞)` either way.
 pub const DERIVATIVE_STEP: f64 = 6e-6;
-
-/// A closed interval `[lo, hi]`; `lo = hi` fixes a coordinate.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Interval {
-    /// The lower end.
-    pub lo: f64,
-    /// The upper end.
-    pub hi: f64,
-}
-
-impl Interval {
-    /// `[lo, hi]`.
-    pub const fn new(lo: f64, hi: f64) -> Self {
-        Self { lo, hi }
-    }
-
-    /// `[−radius, radius]`.
-    pub const fn symmetric(radius: f64) -> Self {
-        Self::new(-radius, radius)
-    }
-
-    /// `[x, x]`.
-    pub const fn point(x: f64) -> Self {
-        Self::new(x, x)
-    }
-
-    /// Whether `lo ≤ x ≤ hi`.
-    pub fn contains(&self, x: f64) -> bool {
-        self.lo <= x && x <= self.hi
-    }
-
-    /// Whether both ends are finite and `lo ≤ hi`.
-    fn is_valid(&self) -> bool {
-        self.lo.is_finite() && self.hi.is_finite() && self.lo <= self.hi
-    }
-}
 
 /// The settings of the search (see the [module documentation](self#the-search)).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -277,6 +252,16 @@ pub enum BoundsError {
     Seed,
     /// The sampling settings are invalid.
     Sampling(&'static str),
+    /// The certification settings are invalid.
+    Certification(&'static str),
+    /// A margin on a certified bound is below 1 or not finite.
+    Margin(f64),
+    /// A certified bound to be used as a gain is not finite: part of the box could
+    /// not be bounded ([`CertifiedTransformed::unbounded`]).
+    Unbounded {
+        /// The output (free coordinate) whose bound is not finite.
+        index: usize,
+    },
     /// The box has more than [`MAX_CORNER_DIMENSIONS`] non-degenerate dimensions.
     TooManyDimensions {
         /// Its number of non-degenerate dimensions.
@@ -331,6 +316,16 @@ impl fmt::Display for BoundsError {
             ),
             Self::Seed => write!(f, "the seed is not finite, or T is singular there"),
             Self::Sampling(why) => write!(f, "invalid sampling: {why}"),
+            Self::Certification(why) => write!(f, "invalid certification settings: {why}"),
+            Self::Margin(margin) => write!(
+                f,
+                "the margin on a certified bound must be a finite number >= 1, not {margin}"
+            ),
+            Self::Unbounded { index } => write!(
+                f,
+                "the certified bound {index} is not finite: part of the box could not be \
+                 bounded (see `unbounded`); shrink the box or keep it off singular states"
+            ),
             Self::TooManyDimensions { dimensions } => write!(
                 f,
                 "the box has {dimensions} non-degenerate dimensions, more than {MAX_CORNER_DIMENSIONS}"
@@ -518,6 +513,18 @@ fn check_box(what: &'static str, intervals: &[Interval]) -> Result<(), BoundsErr
     }
 }
 
+/// Checks the bounds `f_i` on the unmodelled forces.
+fn check_unmodelled<const N: usize>(unmodelled: Option<[f64; N]>) -> Result<(), BoundsError> {
+    match unmodelled.and_then(|f| {
+        f.iter()
+            .position(|b| !(b.is_finite() && *b >= 0.0))
+            .map(|i| (i, f[i]))
+    }) {
+        Some((index, bound)) => Err(BoundsError::Unmodelled { index, bound }),
+        None => Ok(()),
+    }
+}
+
 /// Checks the parameter box and that the nominal parameters lie in it.
 fn check_parameters<Pl: Parameters<f64, K>, const K: usize>(
     nominal: &Pl,
@@ -610,6 +617,82 @@ where
         })
 }
 
+/// `|W_ls,i|` and then `|W_eff,i|` of eq. (39) and (41)-(42) at one point `(θ, x2,
+/// x2', x2'')`, each at its worst unmodelled force, with the point (see
+/// [`transformed_bounds`]).
+fn transformed_values<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    tracker: &mut manifold::Tracker<N>,
+    unmodelled: &SVector<f64, N>,
+    theta: [f64; K],
+    (x2, x2_dot, x2_ddot): (SVector<f64, P>, SVector<f64, P>, SVector<f64, P>),
+) -> Result<Vec<(f64, TransformedSample<N, P, K>)>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K>,
+{
+    let plant = Pl::with_parameters(theta);
+    let q = on_manifold(tracker, &plant, &theta, &x2)?;
+    let t = plant.transform(&q);
+    let q_dot = t * lift::<N, M, P>(&x2_dot);
+    let fail = |what| degenerate(what, &theta, &q, &q_dot);
+    let (inertia, bias) = (
+        plant.transformed_inertia(&q),
+        plant.transformed_bias(&q, &q_dot),
+    );
+    let (inertia0, bias0) = (
+        nominal.transformed_inertia(&q),
+        nominal.transformed_bias(&q, &q_dot),
+    );
+    if !(finite(&t) && finite(&inertia) && finite(&bias) && finite(&inertia0) && finite(&bias0)) {
+        return Err(fail("the transformed model (T, M̄, F̄)"));
+    }
+    let r0 = (inertia - inertia0) * lift::<N, M, P>(&x2_ddot) + (bias - bias0);
+    // A = M̄⁰ E2ᵀ: the last n − m columns of M̄⁰.
+    let a = SMatrix::<f64, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
+    let least_squares =
+        solve(&(a.transpose() * a), &a.transpose()).ok_or_else(|| fail("(M̄⁰E2ᵀ)ᵀ(M̄⁰E2ᵀ)"))?;
+    let e2a = SMatrix::<f64, P, P>::from_fn(|i, j| a[(M + i, j)]);
+    let e2 = SMatrix::<f64, P, N>::from_fn(|i, j| if j == M + i { 1.0 } else { 0.0 });
+    let effective = solve(&e2a, &e2).ok_or_else(|| fail("E2 M̄⁰ E2ᵀ"))?;
+    let sample = |f_eq: SVector<f64, N>| {
+        let r = r0 - t.transpose() * f_eq;
+        TransformedSample {
+            parameters: theta,
+            x2,
+            x2_dot,
+            x2_ddot,
+            q,
+            q_dot,
+            f_eq,
+            w_least_squares: least_squares * r,
+            w_effective: effective * r,
+        }
+    };
+    let mut values = Vec::with_capacity(2 * P);
+    for (kind, l) in [least_squares, effective].into_iter().enumerate() {
+        let w0 = l * r0;
+        let g = l * t.transpose();
+        for i in 0..P {
+            let s = if w0[i] >= 0.0 { 1.0 } else { -1.0 };
+            let f_eq = SVector::from_fn(|j, _| {
+                if g[(i, j)] == 0.0 {
+                    0.0
+                } else {
+                    -s * g[(i, j)].signum() * unmodelled[j]
+                }
+            });
+            let at = sample(f_eq);
+            let w = if kind == 0 {
+                at.w_least_squares
+            } else {
+                at.w_effective
+            };
+            values.push((w[i].abs(), at));
+        }
+    }
+    Ok(values)
+}
+
 /// The largest `|W_i|` of eq. (38)-(39) and of eq. (41)-(42) over a box of parameters
 /// and motions, for the switching bounds `Ŵ` of [`TVsc`](crate::TVsc) (Theorem 2,
 /// Corollary 3), by dense sampling plus local refinement.
@@ -662,85 +745,19 @@ where
     check_box("x2", &motion.x2)?;
     check_box("x2_dot", &motion.x2_dot)?;
     check_box("x2_ddot", &motion.x2_ddot)?;
-    if let Some(f) = motion.unmodelled
-        && let Some(index) = f.iter().position(|b| !(b.is_finite() && *b >= 0.0))
-    {
-        return Err(BoundsError::Unmodelled {
-            index,
-            bound: f[index],
-        });
-    }
+    check_unmodelled(motion.unmodelled)?;
     sampling.check()?;
     let (lower, upper) = stack(&[parameters, &motion.x2, &motion.x2_dot, &motion.x2_ddot])?;
     let unmodelled = SVector::from(motion.unmodelled.unwrap_or([0.0; N]));
     let mut tracker = tracker(nominal, &motion.seed)?;
     let outcome = search::maximize(&lower, &upper, 2 * P, sampling, |point| {
         let theta: [f64; K] = core::array::from_fn(|k| point[k]);
-        let x2 = slice::<P>(point, K);
-        let x2_dot = slice::<P>(point, K + P);
-        let x2_ddot = slice::<P>(point, K + 2 * P);
-        let plant = Pl::with_parameters(theta);
-        let q = on_manifold(&mut tracker, &plant, &theta, &x2)?;
-        let t = plant.transform(&q);
-        let q_dot = t * lift::<N, M, P>(&x2_dot);
-        let fail = |what| degenerate(what, &theta, &q, &q_dot);
-        let (inertia, bias) = (
-            plant.transformed_inertia(&q),
-            plant.transformed_bias(&q, &q_dot),
+        let motion = (
+            slice::<P>(point, K),
+            slice::<P>(point, K + P),
+            slice::<P>(point, K + 2 * P),
         );
-        let (inertia0, bias0) = (
-            nominal.transformed_inertia(&q),
-            nominal.transformed_bias(&q, &q_dot),
-        );
-        if !(finite(&t) && finite(&inertia) && finite(&bias) && finite(&inertia0) && finite(&bias0))
-        {
-            return Err(fail("the transformed model (T, M̄, F̄)"));
-        }
-        let r0 = (inertia - inertia0) * lift::<N, M, P>(&x2_ddot) + (bias - bias0);
-        // A = M̄⁰ E2ᵀ: the last n − m columns of M̄⁰.
-        let a = SMatrix::<f64, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
-        let least_squares =
-            solve(&(a.transpose() * a), &a.transpose()).ok_or_else(|| fail("(M̄⁰E2ᵀ)ᵀ(M̄⁰E2ᵀ)"))?;
-        let e2a = SMatrix::<f64, P, P>::from_fn(|i, j| a[(M + i, j)]);
-        let e2 = SMatrix::<f64, P, N>::from_fn(|i, j| if j == M + i { 1.0 } else { 0.0 });
-        let effective = solve(&e2a, &e2).ok_or_else(|| fail("E2 M̄⁰ E2ᵀ"))?;
-        let sample = |f_eq: SVector<f64, N>| {
-            let r = r0 - t.transpose() * f_eq;
-            TransformedSample {
-                parameters: theta,
-                x2,
-                x2_dot,
-                x2_ddot,
-                q,
-                q_dot,
-                f_eq,
-                w_least_squares: least_squares * r,
-                w_effective: effective * r,
-            }
-        };
-        let mut values = Vec::with_capacity(2 * P);
-        for (kind, l) in [least_squares, effective].into_iter().enumerate() {
-            let w0 = l * r0;
-            let g = l * t.transpose();
-            for i in 0..P {
-                let s = if w0[i] >= 0.0 { 1.0 } else { -1.0 };
-                let f_eq = SVector::from_fn(|j, _| {
-                    if g[(i, j)] == 0.0 {
-                        0.0
-                    } else {
-                        -s * g[(i, j)].signum() * unmodelled[j]
-                    }
-                });
-                let at = sample(f_eq);
-                let w = if kind == 0 {
-                    at.w_least_squares
-                } else {
-                    at.w_effective
-                };
-                values.push((w[i].abs(), at));
-            }
-        }
-        Ok(values)
+        transformed_values(nominal, &mut tracker, &unmodelled, theta, motion)
     })?;
     let peak = |c: usize| Peak {
         value: outcome.best[c].value,

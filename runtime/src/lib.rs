@@ -35,7 +35,7 @@ pub use control::{
     TVscGains, Trajectory,
 };
 pub use nalgebra;
-pub use parameters::Parameters;
+pub use parameters::{OverScalar, Parameters};
 pub use plant::{Plant, TransformedPlant};
 pub use raw::{DynamicsReader, ModelScalar, RawEnergies, RawMatrices, RawModel, RawTangent};
 pub use real::Real;

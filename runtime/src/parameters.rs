@@ -13,3 +13,12 @@ pub trait Parameters<R: Real, const K: usize>: Sized {
     /// The plant with these parameter values.
     fn with_parameters(values: [R; K]) -> Self;
 }
+
+/// The same plant over another scalar: `Pl::Over<S>` is `Pl` with `S` in place of its
+/// scalar. `vsc::plant!` implements it (`PaperPlant<f64>` gives
+/// `PaperPlant<Interval>`), so that tools given a plant over `f64` can evaluate it on
+/// intervals ([`crate::bounds::certify_transformed`]) or other scalars.
+pub trait OverScalar {
+    /// The plant over `S`.
+    type Over<S: Real>;
+}

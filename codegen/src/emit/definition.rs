@@ -73,7 +73,8 @@ pub fn definition(spec: &PlantSpec) -> TokenStream {
     }
 }
 
-/// `vsc::Parameters`: the parameters as an array, in declaration order.
+/// `vsc::Parameters`: the parameters as an array, in declaration order; and
+/// `vsc::OverScalar`: the same plant over another scalar.
 pub(super) fn parameters_impl(spec: &PlantSpec) -> TokenStream {
     let name = &spec.name;
     let parameters = &spec.parameters.value;
@@ -105,6 +106,11 @@ pub(super) fn parameters_impl(spec: &PlantSpec) -> TokenStream {
                 #unused
                 #construct
             }
+        }
+
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::OverScalar for #name<R> {
+            type Over<S: ::vsc::Real> = #name<S>;
         }
     }
 }

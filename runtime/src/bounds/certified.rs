@@ -1,0 +1,662 @@
+//! Certified switching bounds: upper bounds on `|W_i|` of Theorem 2 / Corollary 3 that
+//! hold everywhere in the box, by interval arithmetic and branch and bound
+//! (`docs/MATH.md`, "Certified switching bounds").
+
+use std::vec::Vec;
+
+use nalgebra::{SMatrix, SVector};
+
+use super::branch_bound::{self, Evaluation, Stopping};
+use super::dual::Dual;
+use super::enclosure::{Enclosing, magnitudes, manifold_enclosure, product, residual_at};
+use super::interval::Interval;
+use super::{
+    BoundsError, Sampling, TransformedBox, TransformedSample, check_box, check_parameters,
+    check_unmodelled, search, stack, tracker, transformed_values,
+};
+use crate::{OverScalar, Parameters, Real, Surface, TVscGains, TransformedPlant};
+
+/// The settings of the certified bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Certification {
+    /// Subdivision stops once every output's relative gap `(upper − lower) / lower` is
+    /// at most this, in `(0, ∞)`.
+    pub gap: f64,
+    /// An output whose upper bound is at most this (in its own units) counts as
+    /// settled, whatever its gap: a quantity that is zero on the box has no relative
+    /// gap to reach. In `(0, ∞)`.
+    pub absolute: f64,
+    /// The most boxes whose enclosures are computed; if it runs out first, the result
+    /// says so ([`CertifiedTransformed::budget_exhausted`]) and its upper bounds still
+    /// hold, with a wider gap.
+    pub budget: usize,
+    /// A box narrower than this fraction of the whole box in every dimension is not
+    /// split further, in `(0, 1)`.
+    pub smallest: f64,
+    /// The sampling search that finds the first lower bounds.
+    pub sampling: Sampling,
+}
+
+impl Default for Certification {
+    /// A gap of 1 %, an absolute floor of 10⁻⁹, at most 10⁶ boxes, no box narrower
+    /// than 10⁻⁹ of the whole, and 1024 Halton points to start from.
+    fn default() -> Self {
+        Self {
+            gap: 0.01,
+            absolute: 1e-9,
+            budget: 1_000_000,
+            smallest: 1e-9,
+            sampling: Sampling {
+                points: 1024,
+                ..Sampling::default()
+            },
+        }
+    }
+}
+
+impl Certification {
+    fn check(&self) -> Result<Stopping, BoundsError> {
+        self.sampling.check()?;
+        if !(self.gap > 0.0 && self.gap.is_finite()) {
+            return Err(BoundsError::Certification(
+                "gap must be positive and finite",
+            ));
+        }
+        if !(self.absolute > 0.0 && self.absolute.is_finite()) {
+            return Err(BoundsError::Certification(
+                "absolute must be positive and finite",
+            ));
+        }
+        if !(self.smallest > 0.0 && self.smallest < 1.0) {
+            return Err(BoundsError::Certification("smallest must be in (0, 1)"));
+        }
+        if self.budget < 3 {
+            return Err(BoundsError::Certification(
+                "budget must be at least 3 boxes",
+            ));
+        }
+        Ok(Stopping {
+            gap: self.gap,
+            absolute: self.absolute,
+            budget: self.budget,
+            smallest: self.smallest,
+        })
+    }
+}
+
+/// A certified bound on one output's magnitude over a box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Certified<S> {
+    /// The largest magnitude found, attained at `at`: a lower bound on the supremum.
+    pub lower: f64,
+    /// Where `lower` is attained.
+    pub at: S,
+    /// The certified upper bound: the magnitude is at most this everywhere in the box
+    /// (`∞` if some part of the box could not be bounded, see
+    /// [`CertifiedTransformed::unbounded`]).
+    pub upper: f64,
+    /// Whether the requested gap was reached.
+    pub settled: bool,
+}
+
+impl<S> Certified<S> {
+    /// The relative gap `(upper − lower) / lower`.
+    pub fn gap(&self) -> f64 {
+        (self.upper - self.lower) / self.lower
+    }
+}
+
+/// Certified bounds on `|W_i|` over a box: eq. (39) and the `W` of the sliding
+/// condition, eq. (41)-(42).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CertifiedTransformed<const N: usize, const P: usize, const K: usize> {
+    /// `|W_i|` of the paper's eq. (39), the least-squares solution of eq. (38).
+    pub least_squares: [Certified<TransformedSample<N, P, K>>; P],
+    /// `|W_eff,i|`, `W_eff = (E2 M̄⁰ E2ᵀ)⁻¹ E2 [ΔM̄ E2ᵀ x2'' + ΔF̄ − F̄_eq]`: the one
+    /// `Ŵ` must dominate for the sliding condition (eq. 46).
+    pub effective: [Certified<TransformedSample<N, P, K>>; P],
+    /// The number of boxes whose enclosures were computed, the whole box included.
+    pub boxes: usize,
+    /// Whether [`Certification::budget`] ran out before every gap was reached.
+    pub budget_exhausted: bool,
+    /// A smallest box on which some `W` could not be bounded (the manifold point could
+    /// not be enclosed, or `T`, `M̄`, `E2 M̄⁰ E2ᵀ` is singular there), in the search's
+    /// coordinates: the parameters, then the motion's boxes in their fields' order.
+    pub unbounded: Option<Vec<Interval>>,
+}
+
+impl<const N: usize, const P: usize, const K: usize> CertifiedTransformed<N, P, K> {
+    /// `Ŵ = margin · upper` of the effective `W`, with `margin ≥ 1`: `|W_eff,i| < Ŵ_i`
+    /// everywhere in the box (strictly where `margin > 1`).
+    ///
+    /// # Errors
+    ///
+    /// If `margin` is below 1 or not finite, or an upper bound is not finite.
+    pub fn w_hat(&self, margin: f64) -> Result<SVector<f64, P>, BoundsError> {
+        if !(margin >= 1.0 && margin.is_finite()) {
+            return Err(BoundsError::Margin(margin));
+        }
+        match self.effective.iter().position(|c| !c.upper.is_finite()) {
+            Some(index) => Err(BoundsError::Unbounded { index }),
+            None => Ok(SVector::from_fn(|i, _| margin * self.effective[i].upper)),
+        }
+    }
+}
+
+impl<const M: usize, const P: usize> TVscGains<f64, M, P> {
+    /// These gains with the switching bound `Ŵ = margin · upper` of a certified
+    /// effective `W` ([`CertifiedTransformed::w_hat`]): the sliding condition of eq. (46)
+    /// then holds everywhere in the certified box.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`CertifiedTransformed::w_hat`].
+    pub fn with_certified<const N: usize, const K: usize>(
+        self,
+        bounds: &CertifiedTransformed<N, P, K>,
+        margin: f64,
+    ) -> Result<Self, BoundsError> {
+        Ok(Self {
+            w_hat: bounds.w_hat(margin)?,
+            ..self
+        })
+    }
+}
+
+/// The box of motions for [`certify_sliding`]: the reference and the tracking errors,
+/// with `x2'' = v` the equivalent control of the sliding surface.
+///
+/// `x2 = x2d + e`, `x2' = x2d' + e'`, and `v = x2d'' − C e'` for the proportional
+/// surface of eq. (64), `v = x2d'' − 2C e' − C² e` for the integral one of eq. (43):
+/// the acceleration at which `S' = 0`. For one free coordinate that is exactly what
+/// the sliding condition needs: `S S' < 0` wherever `S ≠ 0` if and only if
+/// `Ŵ > |W_eff(v)|` (`docs/MATH.md`, "Which x2'' the sliding condition needs").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingBox<const N: usize, const P: usize> {
+    /// The reference `x2d`.
+    pub reference: [Interval; P],
+    /// Its rate `x2d'`.
+    pub reference_velocity: [Interval; P],
+    /// Its acceleration `x2d''`.
+    pub reference_acceleration: [Interval; P],
+    /// The position error `e = x2 − x2d`.
+    pub error: [Interval; P],
+    /// The velocity error `e' = x2' − x2d'`.
+    pub velocity_error: [Interval; P],
+    /// The surface slopes `C = diag(c_i)`, as in [`TVscGains::c`].
+    pub c: [f64; P],
+    /// The sliding surface, as in [`TVscGains::surface`].
+    pub surface: Surface,
+    /// A joint position near the branch of the manifold meant, where Newton's method
+    /// starts.
+    pub seed: SVector<f64, N>,
+    /// Corollary 3: bounds `f_i ≥ 0` with `|F_eq,i| ≤ f_i`, or `None`.
+    pub unmodelled: Option<[f64; N]>,
+}
+
+/// A box of motions as search coordinates, and the state `(x2, x2', x2'')` at a point
+/// of them.
+trait Motion<const N: usize, const P: usize> {
+    /// The coordinates' intervals, in order.
+    fn boxes(&self) -> Vec<Interval>;
+    /// The coordinates `x2` depends on, which fix the manifold point.
+    fn positions(&self) -> Vec<usize>;
+    /// `(x2, x2', x2'')` at `coordinates` (points or intervals).
+    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3];
+    fn seed(&self) -> &SVector<f64, N>;
+    fn unmodelled(&self) -> Option<[f64; N]>;
+    fn check(&self) -> Result<(), BoundsError>;
+}
+
+/// `coordinates[offset..offset + P]`.
+fn part<R: Real, const P: usize>(coordinates: &[R], offset: usize) -> SVector<R, P> {
+    SVector::from_fn(|i, _| coordinates[offset + i])
+}
+
+impl<const N: usize, const P: usize> Motion<N, P> for TransformedBox<N, P> {
+    fn boxes(&self) -> Vec<Interval> {
+        [self.x2, self.x2_dot, self.x2_ddot].concat()
+    }
+
+    fn positions(&self) -> Vec<usize> {
+        (0..P).collect()
+    }
+
+    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
+        [0, P, 2 * P].map(|offset| part(coordinates, offset))
+    }
+
+    fn seed(&self) -> &SVector<f64, N> {
+        &self.seed
+    }
+
+    fn unmodelled(&self) -> Option<[f64; N]> {
+        self.unmodelled
+    }
+
+    fn check(&self) -> Result<(), BoundsError> {
+        check_box("x2", &self.x2)?;
+        check_box("x2_dot", &self.x2_dot)?;
+        check_box("x2_ddot", &self.x2_ddot)
+    }
+}
+
+impl<const N: usize, const P: usize> SlidingBox<N, P> {
+    /// The gains of `v = x2d'' − k_v ∘ e' − k_p ∘ e`: `(C, 0)` or `(2C, C²)`.
+    fn feedback(&self) -> ([f64; P], [f64; P]) {
+        match self.surface {
+            Surface::Proportional => (self.c, [0.0; P]),
+            Surface::Integral => (self.c.map(|c| 2.0 * c), self.c.map(|c| c * c)),
+        }
+    }
+}
+
+impl<const N: usize, const P: usize> Motion<N, P> for SlidingBox<N, P> {
+    fn boxes(&self) -> Vec<Interval> {
+        [
+            self.reference,
+            self.error,
+            self.reference_velocity,
+            self.velocity_error,
+            self.reference_acceleration,
+        ]
+        .concat()
+    }
+
+    fn positions(&self) -> Vec<usize> {
+        (0..2 * P).collect()
+    }
+
+    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
+        let [
+            reference,
+            error,
+            reference_velocity,
+            velocity_error,
+            reference_acceleration,
+        ] = [0, P, 2 * P, 3 * P, 4 * P].map(|offset| part::<R, P>(coordinates, offset));
+        let (k_v, k_p) = self.feedback();
+        [
+            SVector::from_fn(|i, _| reference[i] + error[i]),
+            SVector::from_fn(|i, _| reference_velocity[i] + velocity_error[i]),
+            SVector::from_fn(|i, _| {
+                reference_acceleration[i]
+                    - R::from_f64(k_v[i]) * velocity_error[i]
+                    - R::from_f64(k_p[i]) * error[i]
+            }),
+        ]
+    }
+
+    fn seed(&self) -> &SVector<f64, N> {
+        &self.seed
+    }
+
+    fn unmodelled(&self) -> Option<[f64; N]> {
+        self.unmodelled
+    }
+
+    fn check(&self) -> Result<(), BoundsError> {
+        check_box("reference", &self.reference)?;
+        check_box("reference_velocity", &self.reference_velocity)?;
+        check_box("reference_acceleration", &self.reference_acceleration)?;
+        check_box("error", &self.error)?;
+        check_box("velocity_error", &self.velocity_error)?;
+        match self.c.iter().position(|c| !(c.is_finite() && *c > 0.0)) {
+            Some(index) => Err(BoundsError::Interval {
+                what: "c",
+                index,
+                interval: Interval::point(self.c[index]),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// `E2ᵀ v = [0; v]`.
+fn lift<R: Real, const N: usize, const M: usize, const P: usize>(
+    v: &SVector<R, P>,
+) -> SVector<R, N> {
+    SVector::from_fn(|i, _| if i < M { R::from_f64(0.0) } else { v[i - M] })
+}
+
+/// What `W` is made of at a box of states: `W = L r` with `r = r₀ − Tᵀ F_eq`, for
+/// the least-squares `L` of eq. (39) and the effective one of eq. (41)-(42).
+struct Parts<R, const N: usize, const P: usize> {
+    /// `L_ls = [(M̄⁰E2ᵀ)ᵀ(M̄⁰E2ᵀ)]⁻¹ (M̄⁰E2ᵀ)ᵀ` and `L_eff = (E2 M̄⁰ E2ᵀ)⁻¹ E2`, each
+    /// `None` where its matrix could not be inverted on the box.
+    solutions: [Option<SMatrix<R, P, N>>; 2],
+    /// `r₀ = ΔM̄ E2ᵀ x2'' + ΔF̄`.
+    residual: SVector<R, N>,
+    /// `T`.
+    transform: SMatrix<R, N, N>,
+}
+
+/// [`Parts`] at `q` with `q' = T [0; x2']`, over intervals or dual intervals.
+fn parts<R, Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    nominal: &Pl,
+    q: &SVector<R, N>,
+    x2_dot: &SVector<R, P>,
+    x2_ddot: &SVector<R, P>,
+) -> Parts<R, N, P>
+where
+    R: Enclosing,
+    Pl: TransformedPlant<R, N, M, P>,
+{
+    let t = plant.transform(q);
+    let q_dot = product(&t, &lift::<R, N, M, P>(x2_dot));
+    let (inertia, bias) = (
+        plant.transformed_inertia(q),
+        plant.transformed_bias(q, &q_dot),
+    );
+    let (inertia0, bias0) = (
+        nominal.transformed_inertia(q),
+        nominal.transformed_bias(q, &q_dot),
+    );
+    let acceleration = lift::<R, N, M, P>(x2_ddot);
+    let residual = SVector::<R, N>::from_fn(|i, _| {
+        (0..N).fold(bias[i] - bias0[i], |sum, j| {
+            sum + (inertia[(i, j)] - inertia0[(i, j)]) * acceleration[j]
+        })
+    });
+    // A = M̄⁰ E2ᵀ: the last n − m columns of M̄⁰.
+    let a = SMatrix::<R, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
+    let a_t = a.transpose();
+    let e2 = SMatrix::<R, P, N>::from_fn(|i, j| R::from_f64(if j == M + i { 1.0 } else { 0.0 }));
+    Parts {
+        solutions: [
+            R::solve(&product(&a_t, &a), &a_t),
+            R::solve(&SMatrix::<R, P, P>::from_fn(|i, j| a[(M + i, j)]), &e2),
+        ],
+        residual,
+        transform: t,
+    }
+}
+
+/// `W₀ = L r₀` of each kind, where `L` is known.
+fn w0<R: Real, const N: usize, const P: usize>(
+    parts: &Parts<R, N, P>,
+) -> [Option<SVector<R, P>>; 2] {
+    parts
+        .solutions
+        .each_ref()
+        .map(|l| l.as_ref().map(|l| product(l, &parts.residual)))
+}
+
+/// Upper bounds on `|W_ls,i|` and then `|W_eff,i|` over a box of the search, each `∞`
+/// where the box cannot be bounded.
+///
+/// `q` is enclosed on the true plant's manifold (Krawczyk, from the midpoint's
+/// solution `approximation` with the preconditioner `T` there), `q' = T [0; x2']`;
+/// `T`, `M̄` and `F̄` are the generated closed forms evaluated on intervals, and the two
+/// solves with `M̄⁰` preconditioned interval Gauss elimination. `W₀ = L r₀` is enclosed
+/// twice, and the two intersected: by the natural interval extension, and by the
+/// mean-value form `W₀(m) + Σ_k ∂W₀/∂z_k(Z) (Z_k − m_k)` about the box's midpoint `m`,
+/// with each derivative's enclosure from dual intervals (its overestimation shrinks
+/// with the square of the box's width, the natural extension's only linearly). `F_eq`
+/// enters as `|W_i| ≤ |W₀,i| + Σ_j |G_ij| f_j` with `G = L Tᵀ`, the exact worst case
+/// for each `G` in its enclosure.
+fn enclose_w<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    motion: &Mo,
+    coordinates: &[Interval],
+    unmodelled: &SVector<f64, N>,
+    approximation: &SVector<f64, N>,
+    preconditioner: &SMatrix<f64, N, N>,
+) -> (Vec<f64>, Option<usize>)
+where
+    Pl: Parameters<f64, K> + OverScalar,
+    Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
+    Pl::Over<Dual<Interval>>:
+        TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Mo: Motion<N, P>,
+{
+    let unbounded = vec![f64::INFINITY; 2 * P];
+    let nominal_values = nominal.parameters();
+    let at = |z: &[Interval]| {
+        let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
+        let [x2, x2_dot, x2_ddot] = motion.state::<Interval>(&z[K..]);
+        let q = manifold_enclosure(&plant, &x2.into(), approximation, preconditioner)?;
+        let nominal = <Pl::Over<Interval>>::with_parameters(nominal_values.map(Interval::point));
+        Some((
+            q,
+            parts::<Interval, _, N, M, P>(&plant, &nominal, &q, &x2_dot, &x2_ddot),
+        ))
+    };
+    let Some((q, natural)) = at(coordinates) else {
+        return (unbounded, None);
+    };
+    // The largest smear |∂W₀,i/∂z_k| · width_k over the outputs, and its dimension.
+    let mut smear: Option<(usize, f64)> = None;
+    let midpoint: Vec<Interval> = coordinates
+        .iter()
+        .map(|z| Interval::point(z.midpoint()))
+        .collect();
+    let mut w = w0(&natural);
+    if let Some((_, centre)) = at(&midpoint) {
+        let mut mean_value = w0(&centre);
+        let t = natural.transform;
+        let dual_nominal =
+            <Pl::Over<Dual<Interval>>>::with_parameters(nominal_values.map(|v| Dual {
+                value: Interval::point(v),
+                derivative: Interval::point(0.0),
+            }));
+        for (k, z) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
+            let seeded = |d: usize| Dual {
+                value: coordinates[d],
+                derivative: Interval::point(if d == k { 1.0 } else { 0.0 }),
+            };
+            let z_dual: Vec<Dual<Interval>> = (0..coordinates.len()).map(seeded).collect();
+            let plant =
+                <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(|j| z_dual[j]));
+            let [x2, x2_dot, x2_ddot] = motion.state::<Dual<Interval>>(&z_dual[K..]);
+            // dq = T ([0; dx2] − ∂G/∂θ dθ): the implicit function theorem on
+            // G(q) = [φ(q); X2(q) − x2] = 0, with ∂G/∂θ dθ from G's dual part at q.
+            let q_constant = q.map(|v| Dual {
+                value: v,
+                derivative: Interval::point(0.0),
+            });
+            let x2_rate = x2.map(|v| Dual {
+                value: v.value,
+                derivative: Interval::point(0.0),
+            });
+            let drift = residual_at(&plant, &q_constant, &x2_rate);
+            let forcing = SVector::<Interval, N>::from_fn(|i, _| {
+                let moved = if i < M {
+                    Interval::point(0.0)
+                } else {
+                    x2[i - M].derivative
+                };
+                moved - drift[i].derivative
+            });
+            let dq = product(&t, &forcing);
+            let q_dual = SVector::from_fn(|i, _| Dual {
+                value: q[i],
+                derivative: dq[i],
+            });
+            let rates = w0(&parts::<Dual<Interval>, _, N, M, P>(
+                &plant,
+                &dual_nominal,
+                &q_dual,
+                &x2_dot,
+                &x2_ddot,
+            ));
+            let offset = *z - Interval::point(z.midpoint());
+            for rate in rates.iter().flatten() {
+                for r in rate.iter() {
+                    let s = r.derivative.magnitude() * z.width();
+                    if smear.is_none_or(|(_, best)| s > best) {
+                        smear = Some((k, s));
+                    }
+                }
+            }
+            for (sum, rate) in mean_value.iter_mut().zip(rates) {
+                *sum = match (sum.take(), rate) {
+                    (Some(sum), Some(rate)) => Some(SVector::from_fn(|i, _| {
+                        sum[i] + rate[i].derivative * offset
+                    })),
+                    _ => None,
+                };
+            }
+        }
+        for (w, mean_value) in w.iter_mut().zip(mean_value) {
+            if let (Some(w), Some(mean_value)) = (w.as_mut(), mean_value) {
+                *w = SVector::from_fn(|i, _| w[i].intersect(&mean_value[i]));
+            }
+        }
+    }
+    let t_t = natural.transform.transpose();
+    let mut upper = unbounded;
+    for (kind, (w, l)) in w.iter().zip(&natural.solutions).enumerate() {
+        let (Some(w), Some(l)) = (w, l) else { continue };
+        let g = magnitudes(&product(l, &t_t));
+        for i in 0..P {
+            let bound = (0..N).fold(Interval::point(w[i].magnitude()), |sum, j| {
+                sum + Interval::point(g[(i, j)]) * Interval::point(unmodelled[j])
+            });
+            if bound.is_bounded() {
+                upper[kind * P + i] = bound.hi;
+            }
+        }
+    }
+    (upper, smear.map(|(k, _)| k))
+}
+
+/// The certified bounds of `W` over `parameters × motion`.
+fn certify<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    parameters: &[Interval; K],
+    motion: &Mo,
+    certification: &Certification,
+) -> Result<CertifiedTransformed<N, P, K>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K> + OverScalar,
+    Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
+    Pl::Over<Dual<Interval>>:
+        TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Mo: Motion<N, P>,
+{
+    let () = <Pl as TransformedPlant<f64, N, M, P>>::SIZES_AGREE;
+    check_parameters(nominal, parameters)?;
+    motion.check()?;
+    check_unmodelled(motion.unmodelled())?;
+    let stopping = certification.check()?;
+    let root: Vec<Interval> = [&parameters[..], &motion.boxes()].concat();
+    let (lower, upper) = stack(&[&root[..]])?;
+    let unmodelled = SVector::from(motion.unmodelled().unwrap_or([0.0; N]));
+    let mut tracker = tracker(nominal, motion.seed())?;
+    let mut values = |point: &[f64]| {
+        let theta: [f64; K] = core::array::from_fn(|k| point[k]);
+        let [x2, x2_dot, x2_ddot] = motion.state::<f64>(&point[K..]);
+        transformed_values(
+            nominal,
+            &mut tracker,
+            &unmodelled,
+            theta,
+            (x2, x2_dot, x2_ddot),
+        )
+    };
+    let sampled = search::maximize(&lower, &upper, 2 * P, &certification.sampling, &mut values)?;
+    let critical: Vec<usize> = motion.positions().into_iter().map(|d| K + d).collect();
+    let outcome = branch_bound::maximize(root, sampled.best, &stopping, &critical, |intervals| {
+        let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
+        let found = values(&midpoint).ok();
+        let (upper, split) = match &found {
+            Some(values) => {
+                let q = values[0].1.q;
+                let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
+                let t = Pl::with_parameters(theta).transform(&q);
+                enclose_w::<Pl, _, N, M, P, K>(nominal, motion, intervals, &unmodelled, &q, &t)
+            }
+            None => (vec![f64::INFINITY; 2 * P], None),
+        };
+        Evaluation {
+            upper,
+            found,
+            split,
+        }
+    });
+    let certified = |c: usize| Certified {
+        lower: outcome.best[c].value,
+        at: outcome.best[c].detail,
+        upper: outcome.upper[c],
+        settled: outcome.settled[c],
+    };
+    Ok(CertifiedTransformed {
+        least_squares: core::array::from_fn(certified),
+        effective: core::array::from_fn(|i| certified(P + i)),
+        boxes: outcome.boxes,
+        budget_exhausted: outcome.budget_exhausted,
+        unbounded: outcome.unbounded,
+    })
+}
+
+/// Certified upper bounds on `|W_i|` of eq. (39) and of the sliding condition (eq.
+/// 41-42) over a box of parameters and motions with `x2''` in a box: the paper's
+/// treatment of eq. (38)-(39).
+///
+/// The points, the lower bounds and what `W` is are those of
+/// [`transformed_bounds`](super::transformed_bounds), which this starts from
+/// ([`Certification::sampling`]); then branch and bound over the box, with `W`
+/// enclosed on each sub-box by interval arithmetic on the generated code (`nominal`'s
+/// plant over [`Interval`], [`OverScalar`]), until every gap is at most
+/// [`Certification::gap`] or the budget runs out. Each upper bound holds everywhere in
+/// the box, on the manifold branch of the seed.
+///
+/// The bounded `x2''` box is sufficient for the sliding condition only if it holds
+/// every acceleration the closed loop produces, switching included; [`certify_sliding`]
+/// takes `x2''` at the equivalent control instead, which is what the condition needs
+/// for one free coordinate (`docs/MATH.md`, "Which x2'' the sliding condition needs").
+///
+/// # Errors
+///
+/// Those of [`transformed_bounds`](super::transformed_bounds), and
+/// [`BoundsError::Certification`] for invalid settings.
+///
+/// # Panics
+///
+/// Whatever the plant panics on.
+pub fn certify_transformed<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    parameters: &[Interval; K],
+    motion: &TransformedBox<N, P>,
+    certification: &Certification,
+) -> Result<CertifiedTransformed<N, P, K>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K> + OverScalar,
+    Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
+    Pl::Over<Dual<Interval>>:
+        TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+{
+    certify(nominal, parameters, motion, certification)
+}
+
+/// [`certify_transformed`] with `x2''` the equivalent control of the sliding surface
+/// over boxes of the reference and the tracking errors ([`SlidingBox`]): the bound the
+/// sliding condition of eq. (46) needs, from boxes a designer knows before the run.
+///
+/// [`TransformedSample::x2_ddot`] of the results is the equivalent control `v` there.
+/// The search's coordinates (of [`CertifiedTransformed::unbounded`]) are the
+/// parameters, then `x2d`, `e`, `x2d'`, `e'`, `x2d''`.
+///
+/// # Errors
+///
+/// Those of [`certify_transformed`], and for a slope `c_i` that is not positive.
+///
+/// # Panics
+///
+/// Whatever the plant panics on.
+pub fn certify_sliding<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    parameters: &[Interval; K],
+    motion: &SlidingBox<N, P>,
+    certification: &Certification,
+) -> Result<CertifiedTransformed<N, P, K>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K> + OverScalar,
+    Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
+    Pl::Over<Dual<Interval>>:
+        TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+{
+    certify(nominal, parameters, motion, certification)
+}

@@ -1,0 +1,217 @@
+//! Interval linear algebra for the certified bounds: enclosures of the solutions of
+//! linear systems with interval matrices, and of the point on the constraint manifold
+//! over a box of free coordinates (`docs/MATH.md`, "Certified switching bounds").
+
+use nalgebra::{SMatrix, SVector};
+
+use super::dual::Dual;
+use super::interval::Interval;
+use crate::dense::solve;
+use crate::{Real, TransformedPlant};
+
+/// An interval matrix.
+pub(super) type Boxed<const R: usize, const C: usize> = SMatrix<Interval, R, C>;
+
+/// The point matrix as intervals.
+pub(super) fn points<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> Boxed<R, C> {
+    a.map(Interval::point)
+}
+
+/// The midpoint matrix.
+fn midpoints<const R: usize, const C: usize>(a: &Boxed<R, C>) -> SMatrix<f64, R, C> {
+    a.map(|x| x.midpoint())
+}
+
+/// The magnitude `max |x|` of each entry.
+pub(super) fn magnitudes<const R: usize, const C: usize>(a: &Boxed<R, C>) -> SMatrix<f64, R, C> {
+    a.map(|x| x.magnitude())
+}
+
+/// Whether every entry is bounded.
+pub(super) fn bounded<const R: usize, const C: usize>(a: &Boxed<R, C>) -> bool {
+    a.iter().all(Interval::is_bounded)
+}
+
+/// `A · B` over any [`Real`] (nalgebra's product needs a numeric field, which an
+/// interval is not).
+pub(super) fn product<T: Real, const R: usize, const S: usize, const C: usize>(
+    a: &SMatrix<T, R, S>,
+    b: &SMatrix<T, S, C>,
+) -> SMatrix<T, R, C> {
+    SMatrix::from_fn(|i, j| (0..S).fold(T::from_f64(0.0), |sum, k| sum + a[(i, k)] * b[(k, j)]))
+}
+
+/// Enclosures of the solutions of linear systems over a box, for the scalars the
+/// certified bounds evaluate on.
+pub(super) trait Enclosing: Real {
+    /// An enclosure of `A⁻¹ B` (with its derivative, for a dual number), or `None`.
+    fn solve<const R: usize, const C: usize>(
+        a: &SMatrix<Self, R, R>,
+        b: &SMatrix<Self, R, C>,
+    ) -> Option<SMatrix<Self, R, C>>;
+}
+
+impl Enclosing for Interval {
+    fn solve<const R: usize, const C: usize>(
+        a: &Boxed<R, R>,
+        b: &Boxed<R, C>,
+    ) -> Option<Boxed<R, C>> {
+        solve_enclosure(a, b)
+    }
+}
+
+impl Enclosing for Dual<Interval> {
+    /// `X = A⁻¹ B` and its derivative `X' = A⁻¹ (B' − A' X)`, both enclosed by
+    /// [`solve_enclosure`] with the value's matrix.
+    fn solve<const R: usize, const C: usize>(
+        a: &SMatrix<Self, R, R>,
+        b: &SMatrix<Self, R, C>,
+    ) -> Option<SMatrix<Self, R, C>> {
+        let a_value = a.map(|x| x.value);
+        let x = solve_enclosure(&a_value, &b.map(|x| x.value))?;
+        let a_rate = a.map(|x| x.derivative);
+        let moved = product(&a_rate, &x);
+        let rhs = SMatrix::<Interval, R, C>::from_fn(|i, j| b[(i, j)].derivative - moved[(i, j)]);
+        let rate = solve_enclosure(&a_value, &rhs)?;
+        Some(SMatrix::from_fn(|i, j| Dual {
+            value: x[(i, j)],
+            derivative: rate[(i, j)],
+        }))
+    }
+}
+
+/// An enclosure of every `X = A⁻¹ B` for `A` and `B` in the given interval matrices,
+/// by Gauss elimination on the system preconditioned with the inverse of the midpoint
+/// of `A` (Hansen and Smith): `Y A` is close to `I` on a small box, so elimination
+/// without pivoting stays tight. `None` where that fails: the midpoint is singular, or
+/// a pivot's interval contains 0 (the box is too wide, or `A` singular on it).
+pub(super) fn solve_enclosure<const R: usize, const C: usize>(
+    a: &Boxed<R, R>,
+    b: &Boxed<R, C>,
+) -> Option<Boxed<R, C>> {
+    if !(bounded(a) && bounded(b)) {
+        return None;
+    }
+    let preconditioner = points(&solve(&midpoints(a), &SMatrix::<f64, R, R>::identity())?);
+    let mut a = product(&preconditioner, a);
+    let mut b = product(&preconditioner, b);
+    for k in 0..R {
+        let pivot = a[(k, k)];
+        if pivot.contains(0.0) {
+            return None;
+        }
+        for i in k + 1..R {
+            let factor = a[(i, k)] / pivot;
+            for j in k..R {
+                a[(i, j)] = a[(i, j)] - factor * a[(k, j)];
+            }
+            for j in 0..C {
+                b[(i, j)] = b[(i, j)] - factor * b[(k, j)];
+            }
+        }
+    }
+    let mut x = Boxed::<R, C>::from_element(Interval::point(0.0));
+    for i in (0..R).rev() {
+        for j in 0..C {
+            let known = (i + 1..R).fold(b[(i, j)], |rest, k| rest - a[(i, k)] * x[(k, j)]);
+            x[(i, j)] = known / a[(i, i)];
+        }
+    }
+    bounded(&x).then_some(x)
+}
+
+/// `G(q) = [φ(q); X2(q) − x2]`, zero exactly on the manifold at `x2`.
+pub(super) fn residual_at<R: Real, Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    q: &SVector<R, N>,
+    x2: &SVector<R, P>,
+) -> SVector<R, N>
+where
+    Pl: TransformedPlant<R, N, M, P>,
+{
+    let phi = plant.constraint(q);
+    let (chart, _) = plant.chart(q, &SVector::from_element(R::from_f64(0.0)));
+    SVector::from_fn(|i, _| {
+        if i < M {
+            phi[i]
+        } else {
+            chart[i - M] - x2[i - M]
+        }
+    })
+}
+
+/// `D = ∂X/∂q = [J; ∂X2/∂q]` over a box of `q`: column `k` of `∂X2/∂q` is the rate of
+/// `X2` along the unit vector `e_k`, [`TransformedPlant::chart`]'s second output.
+fn jacobian<Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    q: &SVector<Interval, N>,
+) -> Boxed<N, N>
+where
+    Pl: TransformedPlant<Interval, N, M, P>,
+{
+    let j = plant.jacobian(q);
+    let mut d = Boxed::<N, N>::from_element(Interval::point(0.0));
+    for k in 0..N {
+        let unit = SVector::from_fn(|i, _| Interval::point(if i == k { 1.0 } else { 0.0 }));
+        let (_, rate) = plant.chart(q, &unit);
+        for i in 0..N {
+            d[(i, k)] = if i < M { j[(i, k)] } else { rate[i - M] };
+        }
+    }
+    d
+}
+
+/// How many times the Krawczyk box is inflated before giving up.
+const INFLATIONS: usize = 12;
+
+/// A box `Q` containing, for every `x2` in its box (and every parameter of `plant`'s
+/// box), exactly one point `q` of the manifold `φ(q) = 0`, `X2(q) = x2`; the point is
+/// the one near `approximation`, a solution for some `x2` of the box.
+///
+/// Krawczyk's operator with the preconditioner `Y = T(q̃) = D(q̃)⁻¹`:
+/// `K(Q) = q̃ − Y G(q̃) + (I − Y D(Q)) (Q − q̃)`. If `K(Q)` lies in the interior of `Q`,
+/// `G` has exactly one zero in `Q` for each `x2` and parameter of the boxes, and it
+/// lies in `K(Q)` (Krawczyk 1969, Moore 1977). The box starts at twice the Newton step
+/// and is inflated (ε-inflation, Rump) until the test holds, or `None`.
+pub(super) fn manifold_enclosure<Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    x2: &[Interval; P],
+    approximation: &SVector<f64, N>,
+    preconditioner: &SMatrix<f64, N, N>,
+) -> Option<SVector<Interval, N>>
+where
+    Pl: TransformedPlant<Interval, N, M, P>,
+{
+    let center = points(approximation);
+    let y = points(preconditioner);
+    let step = product(&y, &residual_at(plant, &center, &SVector::from(*x2)));
+    if !bounded(&step) {
+        return None;
+    }
+    let scale = |i: usize| 1e-12 * (1.0 + approximation[i].abs());
+    let mut q = SVector::from_fn(|i, _| {
+        let radius = 2.0 * step[i].magnitude() + scale(i);
+        Interval::new(approximation[i] - radius, approximation[i] + radius)
+    });
+    for _ in 0..INFLATIONS {
+        let yd = product(&y, &jacobian(plant, &q));
+        let contraction = Boxed::<N, N>::from_fn(|i, j| {
+            Interval::point(if i == j { 1.0 } else { 0.0 }) - yd[(i, j)]
+        });
+        let offset = SVector::from_fn(|i, _| q[i] - center[i]);
+        let moved = product(&contraction, &offset);
+        let k = SVector::from_fn(|i, _| center[i] - step[i] + moved[i]);
+        if !bounded(&k) {
+            return None;
+        }
+        if (0..N).all(|i| k[i].is_interior_to(&q[i])) {
+            return Some(k);
+        }
+        q = SVector::from_fn(|i, _| {
+            let hull = k[i].hull(&Interval::point(approximation[i]));
+            let grow = 0.5 * hull.width() + scale(i);
+            Interval::new(hull.lo - grow, hull.hi + grow)
+        });
+    }
+    None
+}
