@@ -1,5 +1,8 @@
 //! Switching bounds from boxes: `Ŵ` of Theorem 2 / Corollary 3 (eq. 38-39, 50-51) and
-//! `M̂`, `N̂`, `Ĥ` of Theorem 1 (eq. 21), by dense sampling plus local refinement.
+//! `M̂`, `N̂`, `Ĥ` of Theorem 1 (eq. 21), by dense sampling plus local refinement; and
+//! certified upper bounds on `W` by interval arithmetic and branch and bound
+//! ([`certify_transformed`], [`certify_sliding`]; `docs/MATH.md`, "Certified switching
+//! bounds").
 //!
 //! The variable structure laws need bounds on what the nominal model gets wrong, over
 //! the range of parameters and motions the plant will see. Given the nominal plant

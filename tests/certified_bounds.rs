@@ -1,0 +1,345 @@
+//! Certified switching bounds (`vsc::bounds::certify_transformed`, `certify_sliding`)
+//! held against what they must dominate: the paper's closed-form suprema, dense grids
+//! evaluated here independently, and the sampling search's lower bounds on random
+//! boxes.
+
+#[allow(dead_code, reason = "each test crate uses part of the shared plants")]
+mod common;
+
+use common::plants::{PaperPlant, PlanarArm3, WallArm};
+use proptest::prelude::*;
+use vsc::bounds::{
+    Certification, CertifiedTransformed, Interval, SlidingBox, TransformedBox, certify_sliding,
+    certify_transformed, manifold_point, transformed_bounds,
+};
+use vsc::nalgebra::{SVector, Vector1, Vector2, Vector3};
+use vsc::{Parameters, Surface, TVscGains, TransformedPlant};
+
+/// The paper's box: |x2|, |x2'|, |x2''| ≤ 1.
+fn paper_box() -> TransformedBox<2, 1> {
+    let unit = Interval::symmetric(1.0);
+    TransformedBox {
+        x2: [unit],
+        x2_dot: [unit],
+        x2_ddot: [unit],
+        seed: Vector2::new(0.0, 0.0),
+        unmodelled: None,
+    }
+}
+
+const PAPER_PARAMETERS: [Interval; 3] = [Interval::new(0.1, 2.0); 3];
+
+fn certify_paper(gap: f64) -> CertifiedTransformed<2, 1, 3> {
+    certify_transformed(
+        &PaperPlant::default(),
+        &PAPER_PARAMETERS,
+        &paper_box(),
+        &Certification {
+            gap,
+            ..Certification::default()
+        },
+    )
+    .expect("the paper's box is valid")
+}
+
+/// W_eff of the paper's plant in closed form (x = q2, w = q2', a = q2''), derived by
+/// hand from M̄ = [α, 2αx; 2αx, 4αx² + β] and F̄2 = 20x⁴ + 4αxw² − 80γx²w.
+fn paper_w_effective([alpha, beta, gamma]: [f64; 3], x: f64, w: f64, a: f64) -> f64 {
+    ((4.0 * (alpha - 1.0) * x * x + beta - 1.0) * a + 4.0 * (alpha - 1.0) * x * w * w
+        - 80.0 * (gamma - 1.0) * x * x * w)
+        / (4.0 * x * x + 1.0)
+}
+
+/// `k`-th of `count` points spread evenly over `i`, both ends included.
+fn grid(i: Interval, k: usize, count: usize) -> f64 {
+    i.lo + (i.hi - i.lo) * k as f64 / (count - 1) as f64
+}
+
+#[test]
+fn paper_bounds_hold_the_exact_suprema_within_one_percent() {
+    let bounds = certify_paper(0.01);
+    let (ls, eff) = (&bounds.least_squares[0], &bounds.effective[0]);
+    // The suprema in closed form: 453/29 of eq. (39) and 89/5 of the sliding condition.
+    for (certified, exact) in [(ls, 453.0 / 29.0), (eff, 89.0 / 5.0)] {
+        assert!(certified.upper >= exact, "{} < {exact}", certified.upper);
+        assert!(
+            certified.lower <= exact * (1.0 + 1e-12),
+            "{} > {exact}",
+            certified.lower
+        );
+        assert!(
+            (certified.lower - exact).abs() < 1e-9,
+            "the lower bound {} misses {exact}",
+            certified.lower
+        );
+        assert!(
+            certified.settled && certified.gap() <= 0.01,
+            "gap {}",
+            certified.gap()
+        );
+    }
+    assert!(!bounds.budget_exhausted);
+    assert!(bounds.unbounded.is_none());
+}
+
+#[test]
+fn paper_upper_bound_dominates_a_dense_grid() {
+    let bounds = certify_paper(0.01);
+    let unit = Interval::symmetric(1.0);
+    let count: usize = 9;
+    let mut largest: f64 = 0.0;
+    for indices in 0..count.pow(6) {
+        let k = |d: u32| (indices / count.pow(d)) % count;
+        let theta = [0, 1, 2].map(|d| grid(PAPER_PARAMETERS[d as usize], k(d), count));
+        let w = paper_w_effective(
+            theta,
+            grid(unit, k(3), count),
+            grid(unit, k(4), count),
+            grid(unit, k(5), count),
+        );
+        largest = largest.max(w.abs());
+    }
+    assert!(
+        (largest - 89.0 / 5.0).abs() < 1e-12,
+        "the grid's maximum is {largest}"
+    );
+    assert!(bounds.effective[0].upper >= largest);
+}
+
+#[test]
+fn the_upper_bound_shrinks_toward_the_lower_as_the_gap_tightens() {
+    let mut previous = f64::INFINITY;
+    for gap in [0.2, 0.05, 0.01, 0.001] {
+        let eff = certify_paper(gap).effective[0];
+        assert!(
+            eff.upper <= previous,
+            "gap {gap}: {} after {previous}",
+            eff.upper
+        );
+        assert!(eff.gap() <= gap, "gap {gap}: reached only {}", eff.gap());
+        previous = eff.upper;
+    }
+    assert!(previous - 89.0 / 5.0 < 0.001 * 89.0 / 5.0);
+}
+
+#[test]
+fn a_budget_that_runs_out_is_reported_and_the_bound_still_holds() {
+    let bounds = certify_transformed(
+        &PaperPlant::default(),
+        &PAPER_PARAMETERS,
+        &paper_box(),
+        &Certification {
+            budget: 50,
+            ..Certification::default()
+        },
+    )
+    .expect("the paper's box is valid");
+    assert!(bounds.budget_exhausted);
+    assert!(bounds.boxes <= 50);
+    let eff = &bounds.effective[0];
+    assert!(!eff.settled && eff.upper >= 89.0 / 5.0);
+}
+
+/// The sliding condition's bound at the equivalent control v = x2d'' − C e': for the
+/// paper's reference (x2d' = 0.5, x2d'' = 0) and x2 ∈ [−1, 1], e' ∈ [−1, 0.5], it is
+/// 193/10, attained at the state x2 = −1, x2' = 1 where Ŵ = 16 fails (derived by hand:
+/// W_eff(v = −2.5) = (−12.5 − 4 − 80)/5).
+#[test]
+fn the_equivalent_control_bound_reaches_the_violating_state() {
+    let motion = SlidingBox {
+        reference: [Interval::symmetric(1.0)],
+        reference_velocity: [Interval::point(0.5)],
+        reference_acceleration: [Interval::point(0.0)],
+        error: [Interval::point(0.0)],
+        velocity_error: [Interval::new(-1.0, 0.5)],
+        c: [5.0],
+        surface: Surface::Proportional,
+        seed: Vector2::new(0.0, 0.0),
+        unmodelled: None,
+    };
+    let bounds = certify_sliding(
+        &PaperPlant::default(),
+        &PAPER_PARAMETERS,
+        &motion,
+        &Certification::default(),
+    )
+    .expect("the box is valid");
+    let eff = &bounds.effective[0];
+    assert!(eff.upper >= 19.3 && eff.gap() <= 0.01, "{eff:?}");
+    assert!((eff.lower - 19.3).abs() < 1e-9);
+    assert_eq!(
+        (eff.at.x2[0], eff.at.x2_dot[0], eff.at.x2_ddot[0]),
+        (-1.0, 1.0, -2.5)
+    );
+    let gains = TVscGains::paper_example()
+        .with_certified(&bounds, 1.05)
+        .expect("the bound is finite");
+    assert_eq!(gains.w_hat[0], 1.05 * eff.upper);
+    assert!(
+        TVscGains::paper_example()
+            .with_certified(&bounds, 0.9)
+            .is_err()
+    );
+}
+
+/// `W_eff` of `plant` (true) against `nominal` at `(x2, x2', x2'')`, one free
+/// coordinate, computed here from the plant's generated functions with nalgebra: an
+/// evaluation independent of the bounds module's.
+fn w_effective<Pl, const N: usize, const M: usize>(
+    nominal: &Pl,
+    plant: &Pl,
+    seed: &SVector<f64, N>,
+    x2: &Vector1<f64>,
+    x2_dot: &Vector1<f64>,
+    x2_ddot: &Vector1<f64>,
+) -> f64
+where
+    Pl: TransformedPlant<f64, N, M, 1>,
+{
+    const P: usize = 1;
+    let q = manifold_point(plant, x2, seed).expect("on the manifold");
+    let t = plant.transform(&q);
+    let lift =
+        |v: &SVector<f64, P>| SVector::<f64, N>::from_fn(|i, _| if i < M { 0.0 } else { v[i - M] });
+    let q_dot = t * lift(x2_dot);
+    let r = (plant.transformed_inertia(&q) - nominal.transformed_inertia(&q)) * lift(x2_ddot)
+        + plant.transformed_bias(&q, &q_dot)
+        - nominal.transformed_bias(&q, &q_dot);
+    r[M] / nominal.transformed_inertia(&q)[(M, M)]
+}
+
+/// The two-link arm on the wall, masses ±30 %, around the tool height 0.6.
+fn wall_arm_box() -> ([Interval; 6], TransformedBox<2, 1>) {
+    let nominal = WallArm::default().parameters();
+    let mut parameters = nominal.map(Interval::point);
+    parameters[0] = Interval::new(0.7, 1.3);
+    parameters[1] = Interval::new(0.7, 1.3);
+    let motion = TransformedBox {
+        x2: [Interval::new(0.4, 0.8)],
+        x2_dot: [Interval::symmetric(0.5)],
+        x2_ddot: [Interval::symmetric(1.0)],
+        seed: Vector2::new(-0.3, 1.6),
+        unmodelled: None,
+    };
+    (parameters, motion)
+}
+
+/// The three-link arm on its line, masses ±20 %, around the tool position 1.0.
+fn planar_arm3_box() -> ([Interval; 9], TransformedBox<3, 1>) {
+    let nominal = PlanarArm3::default().parameters();
+    let mut parameters = nominal.map(Interval::point);
+    for k in 0..3 {
+        parameters[k] = Interval::new(0.8 * nominal[k], 1.2 * nominal[k]);
+    }
+    let motion = TransformedBox {
+        x2: [Interval::new(0.9, 1.1)],
+        x2_dot: [Interval::symmetric(0.5)],
+        x2_ddot: [Interval::symmetric(1.0)],
+        seed: Vector3::new(0.5, 1.2, -1.7),
+        unmodelled: None,
+    };
+    (parameters, motion)
+}
+
+/// The largest `|W_eff|` over a 5-point grid of each dimension of the box.
+fn grid_maximum<Pl, const N: usize, const M: usize, const K: usize>(
+    parameters: &[Interval; K],
+    motion: &TransformedBox<N, 1>,
+) -> f64
+where
+    Pl: TransformedPlant<f64, N, M, 1> + Parameters<f64, K> + Default,
+{
+    let nominal = Pl::default();
+    let all: Vec<Interval> =
+        [&parameters[..], &motion.x2, &motion.x2_dot, &motion.x2_ddot].concat();
+    let free: Vec<usize> = (0..all.len()).filter(|&d| all[d].hi > all[d].lo).collect();
+    let count = 5usize;
+    let mut largest: f64 = 0.0;
+    for index in 0..count.pow(free.len() as u32) {
+        let mut point: Vec<f64> = all.iter().map(|i| i.lo).collect();
+        for (position, &d) in free.iter().enumerate() {
+            point[d] = grid(all[d], (index / count.pow(position as u32)) % count, count);
+        }
+        let plant = Pl::with_parameters(core::array::from_fn(|k| point[k]));
+        let w = w_effective(
+            &nominal,
+            &plant,
+            &motion.seed,
+            &Vector1::new(point[K]),
+            &Vector1::new(point[K + 1]),
+            &Vector1::new(point[K + 2]),
+        );
+        largest = largest.max(w.abs());
+    }
+    largest
+}
+
+#[test]
+fn arm_upper_bounds_dominate_dense_grids() {
+    // The arms settle slowly (the wall arm reaches a 10 % gap after 184,415 boxes, 26 s
+    // in release); a budget that runs out must still give a bound above the grid.
+    let settings = Certification {
+        budget: 3_000,
+        ..Certification::default()
+    };
+    let (parameters, motion) = wall_arm_box();
+    let wall = certify_transformed(&WallArm::default(), &parameters, &motion, &settings)
+        .expect("the wall arm's box is valid");
+    let grid = grid_maximum::<WallArm, 2, 1, 6>(&parameters, &motion);
+    assert!(
+        wall.effective[0].upper >= grid,
+        "{:?} below the grid's {grid}",
+        wall.effective[0]
+    );
+    assert!(wall.effective[0].upper.is_finite() && wall.boxes <= 3_000);
+
+    let (parameters, motion) = planar_arm3_box();
+    let arm = certify_transformed(&PlanarArm3::default(), &parameters, &motion, &settings)
+        .expect("the three-link arm's box is valid");
+    let grid = grid_maximum::<PlanarArm3, 3, 2, 9>(&parameters, &motion);
+    assert!(
+        arm.effective[0].upper >= grid,
+        "{:?} below the grid's {grid}",
+        arm.effective[0]
+    );
+    assert!(arm.effective[0].upper.is_finite() && arm.boxes <= 3_000);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// On random sub-boxes of the paper's parameters and motions, and random bounds on
+    /// the unmodelled forces, the certified upper bound is at least the sampling
+    /// search's lower bound (which is attained at a point of the box).
+    #[test]
+    fn certified_upper_bounds_dominate_sampled_lower_bounds(
+        lows in proptest::array::uniform3(0.1..1.0f64),
+        widths in proptest::array::uniform3(0.0..1.0f64),
+        x2 in -1.0..0.8f64,
+        x2_dot in -1.0..0.8f64,
+        x2_ddot in -1.0..0.8f64,
+        width in 0.05..1.0f64,
+        unmodelled in proptest::array::uniform2(0.0..2.0f64),
+    ) {
+        let parameters: [Interval; 3] = core::array::from_fn(|k| {
+            // The nominal 1 must lie in the box.
+            Interval::new(lows[k].min(1.0), (lows[k] + widths[k]).max(1.0))
+        });
+        let motion = TransformedBox {
+            x2: [Interval::new(x2, x2 + width)],
+            x2_dot: [Interval::new(x2_dot, x2_dot + width)],
+            x2_ddot: [Interval::new(x2_ddot, x2_ddot + width)],
+            seed: Vector2::new(0.0, 0.0),
+            unmodelled: Some(unmodelled),
+        };
+        let nominal = PaperPlant::default();
+        let certified = certify_transformed(&nominal, &parameters, &motion, &Certification::default()).unwrap();
+        let sampled = transformed_bounds(&nominal, &parameters, &motion, &Default::default()).unwrap();
+        for (c, s) in certified.least_squares.iter().chain(&certified.effective)
+            .zip(sampled.least_squares.iter().chain(&sampled.effective))
+        {
+            prop_assert!(c.upper >= s.value, "certified {} below sampled {}", c.upper, s.value);
+            prop_assert!(c.lower >= s.value * (1.0 - 1e-12));
+        }
+    }
+}
