@@ -17,8 +17,9 @@ mod paper_plant;
 use std::time::Instant;
 
 use vsc::bounds::{
-    Certification, CertifiedTransformed, Interval, ManifoldBox, NonsingularBounds, Sampling,
-    SlidingBox, TransformedBox, TransformedSample, certify_sliding, certify_transformed,
+    Certification, Certified, CertifiedTransformed, Interval, JointSample, ManifoldBox,
+    NonsingularBounds, Sampling, SlidingBox, TransformedBox, TransformedSample,
+    certify_nonsingular_on_manifold, certify_sliding, certify_transformed,
     nonsingular_bounds_on_manifold, transformed_bounds,
 };
 use vsc::nalgebra::{SMatrix, Vector1, Vector2};
@@ -142,7 +143,7 @@ fn sliding_condition(w_hat: f64) -> String {
 }
 
 /// `lower <x> upper <y>`, and the gap and boxes.
-fn certified(label: &str, bound: &vsc::bounds::Certified<TransformedSample<2, 1, 3>>) -> String {
+fn certified(label: &str, bound: &Certified<TransformedSample<2, 1, 3>>) -> String {
     format!(
         "certified {label}: lower {:.4} upper {:.4}",
         bound.lower, bound.upper
@@ -289,6 +290,36 @@ fn main() {
         x2_dot: [unit],
         seed: Vector2::new(0.0, 0.0),
     };
+    let start = Instant::now();
+    let certified_ns = certify_nonsingular_on_manifold(
+        &nominal,
+        &box_of_parameters,
+        &states,
+        &Certification::default(),
+    )
+    .expect("the paper's box is valid");
+    println!(
+        "Eq. (21) certified on the manifold ({} boxes, {:.1} ms, budget exhausted: {}):",
+        certified_ns.boxes,
+        start.elapsed().as_secs_f64() * 1e3,
+        certified_ns.budget_exhausted
+    );
+    let pairs = |name: &str, bounds: &[&Certified<JointSample<2, 3>>]| {
+        let cells: Vec<String> = bounds
+            .iter()
+            .map(|b| format!("{:.4}..{:.4}", b.lower, b.upper))
+            .collect();
+        println!("  {name:<10} lower..upper = [{}]", cells.join(", "));
+    };
+    let m = &certified_ns.inertia;
+    pairs("|dM|", &[&m[0][0], &m[0][1], &m[1][0], &m[1][1]]);
+    let n = &certified_ns.inertia_rate;
+    pairs("|M-dot|", &[&n[0][0], &n[0][1], &n[1][0], &n[1][1]]);
+    pairs(
+        "|dH|",
+        &[&certified_ns.reduced_bias[0], &certified_ns.reduced_bias[1]],
+    );
+    println!();
     let start = Instant::now();
     let bounds: NonsingularBounds<2, 3> =
         nonsingular_bounds_on_manifold(&nominal, &box_of_parameters, &states, &sampling)

@@ -23,6 +23,10 @@ mod table;
 use std::error::Error;
 use std::path::Path;
 
+use vsc::Parameters;
+use vsc::bounds::{
+    BoundsError, Certification, Certified, Interval, SlidingBox, TransformedSample, certify_sliding,
+};
 use vsc::nalgebra::{Matrix1, Vector1, Vector2};
 use vsc::sim::{CtcLaw, InvalidRun, Options, Run, Sample, TVscLaw, friction, simulate};
 use vsc::{
@@ -106,9 +110,55 @@ const SMOOTHING: f64 = 0.01;
 const SLOPE: f64 = 5.0;
 /// The force feedback gain G_f of eq. (35) and (59), both controllers.
 const FORCE_GAIN: f64 = 100.0;
-/// T-VSC's switching bound Ŵ, m/s²: above the friction's and the payload's share of
-/// the height acceleration over the motion.
-const W_HAT: f64 = 10.0;
+/// The margin on the certified bound of `|W_eff|` that gives T-VSC's Ŵ.
+const MARGIN: f64 = 1.05;
+/// The boxes Ŵ is certified over. The tracking errors of the integral surface:
+/// |y − y_d| ≤ 0.02 m, |y' − y_d'| ≤ 0.1 m/s.
+const ERROR: f64 = 0.02;
+const ERROR_RATE: f64 = 0.1;
+/// The joint speeds the friction bound assumes, rad/s: |F_eq,i| ≤ b_i · SPEED + f_i.
+const SPEED: f64 = 1.0;
+/// The boxes examined for Ŵ: enough for a bound within about 3x of the supremum in a
+/// few seconds; a larger budget tightens it (the bound holds whatever the budget).
+const BUDGET: usize = 20_000;
+
+/// T-VSC's switching bound Ŵ = MARGIN · a certified bound on |W_eff| of the sliding
+/// condition (eq. 46, `vsc::bounds::certify_sliding`), over the payload 1 ≤ m2 ≤ 1.5, the
+/// reference's range, the error boxes and the friction bound (Corollary 3); with the
+/// bound itself, for the printout.
+fn certified_w_hat()
+-> Result<(TVscGains<f64, 1, 1>, Certified<TransformedSample<2, 1, 6>>), BoundsError> {
+    let nominal = WallArm::default();
+    let mut parameters = nominal.parameters().map(Interval::point);
+    parameters[1] = Interval::new(1.0, Case::ALL[1].m2);
+    let span = Slide::AMPLITUDE;
+    let motion = SlidingBox {
+        reference: [Interval::new(Slide::CENTER - span, Slide::CENTER + span)],
+        reference_velocity: [Interval::symmetric(span)],
+        reference_acceleration: [Interval::symmetric(span)],
+        error: [Interval::symmetric(ERROR)],
+        velocity_error: [Interval::symmetric(ERROR_RATE)],
+        c: [SLOPE],
+        surface: Surface::Integral,
+        seed: inverse_kinematics(&nominal, Slide::CENTER),
+        unmodelled: Some(core::array::from_fn(|i| VISCOUS[i] * SPEED + COULOMB[i])),
+    };
+    let certification = Certification {
+        budget: BUDGET,
+        ..Certification::default()
+    };
+    let bounds = certify_sliding(&nominal, &parameters, &motion, &certification)?;
+    let gains = TVscGains {
+        c: Vector1::new(SLOPE),
+        epsilon1: 0.01,
+        epsilon2: 1.0,
+        w_hat: Vector1::zeros(),
+        g_f: Matrix1::new(FORCE_GAIN),
+        surface: Surface::Integral,
+    }
+    .with_certified(&bounds, MARGIN)?;
+    Ok((gains, bounds.effective[0]))
+}
 
 /// The two controllers compared.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -178,10 +228,13 @@ fn main() -> Result<(), Box<dyn Error>> {
         "max|u2|",
         "diverged",
     ]);
+    let (gains, bound) = certified_w_hat()?;
+    let mut speed: f64 = 0.0;
     for case in Case::ALL {
-        let [ctc, vsc] = Controller::BOTH.map(|c| run(case.truth(), c));
+        let [ctc, vsc] = Controller::BOTH.map(|c| run(case.truth(), c, &gains));
         let (ctc, vsc) = (ctc?, vsc?);
         for (controller, run) in Controller::BOTH.into_iter().zip([&ctc, &vsc]) {
+            speed = run.samples.iter().fold(speed, |s, x| s.max(x.qd.amax()));
             table.push(row(controller, case, run));
             let name = format!("{}-{}.csv", controller.file(), case.name);
             csv::write_run(&dir.join(name), run)?;
@@ -192,7 +245,10 @@ fn main() -> Result<(), Box<dyn Error>> {
     println!(
         "Two-link arm on the wall x = {}, y_d = {} + {} sin t, λ_d = {}, t ∈ [0, {T_END}]; \
          unmodelled joint friction\nb = {VISCOUS:?}, f = {COULOMB:?}; nominal m1 = {}, \
-         m2 = {} (payload: true m2 = {}); C = {SLOPE}, G_f = {FORCE_GAIN}, Ŵ = {W_HAT}\n",
+         m2 = {} (payload: true m2 = {}); C = {SLOPE}, G_f = {FORCE_GAIN}, Ŵ = {:.3}\n\
+         (Ŵ = {MARGIN} x the certified bound {:.3} on |W_eff| at the equivalent control, \
+         {} boxes; largest value found {:.3}; over 1 <= m2 <= {}, |e| <= {ERROR}, \
+         |e'| <= {ERROR_RATE}, |q'| <= {SPEED}: the runs reach max |q'| = {:.3})\n",
         nominal.d,
         Slide::CENTER,
         Slide::AMPLITUDE,
@@ -200,6 +256,12 @@ fn main() -> Result<(), Box<dyn Error>> {
         nominal.m1,
         nominal.m2,
         Case::ALL[1].m2,
+        gains.w_hat[0],
+        bound.upper,
+        BUDGET,
+        bound.lower,
+        Case::ALL[1].m2,
+        speed,
     );
     print!("{table}");
     println!("\nCSVs and figures in {}", dir.display());
@@ -226,7 +288,11 @@ fn initial_state(arm: &WallArm) -> (Vector2<f64>, Vector2<f64>) {
 }
 
 /// One controller, with the nominal arm as its model, on the true arm with friction.
-fn run(truth: WallArm, controller: Controller) -> Result<Run<2, 1>, InvalidRun> {
+fn run(
+    truth: WallArm,
+    controller: Controller,
+    gains: &TVscGains<f64, 1, 1>,
+) -> Result<Run<2, 1>, InvalidRun> {
     let (q0, qd0) = initial_state(&truth);
     let options = Options {
         t_end: T_END,
@@ -251,14 +317,7 @@ fn run(truth: WallArm, controller: Controller) -> Result<Run<2, 1>, InvalidRun> 
         Controller::TVsc => {
             let law = TVscLaw {
                 plant: WallArm::default(),
-                gains: TVscGains {
-                    c: Vector1::new(SLOPE),
-                    epsilon1: 0.01,
-                    epsilon2: 1.0,
-                    w_hat: Vector1::new(W_HAT),
-                    g_f,
-                    surface: Surface::Integral,
-                },
+                gains: *gains,
                 trajectory: Slide,
                 force_filter: ForceFilter::Deadbeat,
                 model_error: ModelErrorBounds::default(),

@@ -9,11 +9,12 @@ mod common;
 use common::plants::{PaperPlant, PlanarArm3, WallArm};
 use proptest::prelude::*;
 use vsc::bounds::{
-    Certification, CertifiedTransformed, Interval, SlidingBox, TransformedBox, certify_sliding,
-    certify_transformed, manifold_point, transformed_bounds,
+    Certification, CertifiedTransformed, Interval, ManifoldBox, SlidingBox, TransformedBox,
+    certify_nonsingular_on_manifold, certify_sliding, certify_transformed, manifold_point,
+    nonsingular_bounds_on_manifold, transformed_bounds,
 };
 use vsc::nalgebra::{SVector, Vector1, Vector2, Vector3};
-use vsc::{Parameters, Surface, TVscGains, TransformedPlant};
+use vsc::{NsVscGains, Parameters, Surface, TVscGains, TransformedPlant};
 
 /// The paper's box: |x2|, |x2'|, |x2''| ≤ 1.
 fn paper_box() -> TransformedBox<2, 1> {
@@ -342,4 +343,53 @@ proptest! {
             prop_assert!(c.lower >= s.value * (1.0 - 1e-12));
         }
     }
+}
+
+/// Eq. (21) for the paper's plant on its manifold: `ΔM = diag(α − 1, β − 1)` peaks at 1,
+/// `M` is constant so `Ṁ = 0` exactly, and `ΔH` must dominate the sampling search.
+#[test]
+fn nonsingular_bounds_hold_the_exact_and_the_sampled_values() {
+    let unit = Interval::symmetric(1.0);
+    let states = ManifoldBox {
+        x2: [unit],
+        x2_dot: [unit],
+        seed: Vector2::new(0.0, 0.0),
+    };
+    let nominal = PaperPlant::default();
+    let certified = certify_nonsingular_on_manifold(
+        &nominal,
+        &PAPER_PARAMETERS,
+        &states,
+        &Certification::default(),
+    )
+    .expect("the paper's box is valid");
+    let sampled =
+        nonsingular_bounds_on_manifold(&nominal, &PAPER_PARAMETERS, &states, &Default::default())
+            .expect("the paper's box is valid");
+    for i in 0..2 {
+        for j in 0..2 {
+            let exact = if i == j { 1.0 } else { 0.0 };
+            let m = &certified.inertia[i][j];
+            assert!(
+                m.upper >= exact && m.upper <= exact + 0.01,
+                "ΔM[{i}][{j}]: {m:?}"
+            );
+            assert_eq!(certified.inertia_rate[i][j].upper, 0.0);
+        }
+        let h = &certified.reduced_bias[i];
+        assert!(h.upper >= sampled.reduced_bias[i].value, "ΔH[{i}]: {h:?}");
+        assert!(h.settled && h.gap() <= 0.01, "ΔH[{i}]: {h:?}");
+    }
+    let base = NsVscGains {
+        c: Vector2::new(5.0, 5.0),
+        epsilon1: 0.01,
+        epsilon2: 1.0,
+        m_hat: Default::default(),
+        n_hat: Default::default(),
+        h_hat: Default::default(),
+    };
+    let gains = base
+        .with_certified(&certified, 1.1)
+        .expect("the bounds are finite");
+    assert_eq!(gains.h_hat[1], 1.1 * certified.reduced_bias[1].upper);
 }

@@ -146,6 +146,7 @@
 
 mod branch_bound;
 mod certified;
+mod certified_nonsingular;
 mod dual;
 mod enclosure;
 mod interval;
@@ -160,11 +161,12 @@ use std::vec::Vec;
 use nalgebra::{SMatrix, SVector};
 
 use crate::dense::solve;
-use crate::{NsVscGains, Parameters, Plant, TransformedPlant};
+use crate::{NsVscGains, Parameters, Plant, Real, TransformedPlant};
 pub use certified::{
     Certification, Certified, CertifiedTransformed, SlidingBox, certify_sliding,
     certify_transformed,
 };
+pub use certified_nonsingular::{CertifiedNonsingular, certify_nonsingular_on_manifold};
 pub use dual::Dual;
 pub use interval::{Interval, LIBM_ULPS};
 pub use manifold::manifold_point;
@@ -564,9 +566,11 @@ fn slice<const L: usize>(point: &[f64], offset: usize) -> SVector<f64, L> {
     SVector::from_fn(|i, _| point[offset + i])
 }
 
-/// `E2ᵀ v = [0; v]`.
-fn lift<const N: usize, const M: usize, const P: usize>(v: &SVector<f64, P>) -> SVector<f64, N> {
-    SVector::from_fn(|i, _| if i < M { 0.0 } else { v[i - M] })
+/// `E2ᵀ v = [0; v]`, over any scalar.
+fn lift<R: Real, const N: usize, const M: usize, const P: usize>(
+    v: &SVector<R, P>,
+) -> SVector<R, N> {
+    SVector::from_fn(|i, _| if i < M { R::from_f64(0.0) } else { v[i - M] })
 }
 
 fn finite<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> bool {
@@ -636,7 +640,7 @@ where
     let plant = Pl::with_parameters(theta);
     let q = on_manifold(tracker, &plant, &theta, &x2)?;
     let t = plant.transform(&q);
-    let q_dot = t * lift::<N, M, P>(&x2_dot);
+    let q_dot = t * lift::<f64, N, M, P>(&x2_dot);
     let fail = |what| degenerate(what, &theta, &q, &q_dot);
     let (inertia, bias) = (
         plant.transformed_inertia(&q),
@@ -649,7 +653,7 @@ where
     if !(finite(&t) && finite(&inertia) && finite(&bias) && finite(&inertia0) && finite(&bias0)) {
         return Err(fail("the transformed model (T, M̄, F̄)"));
     }
-    let r0 = (inertia - inertia0) * lift::<N, M, P>(&x2_ddot) + (bias - bias0);
+    let r0 = (inertia - inertia0) * lift::<f64, N, M, P>(&x2_ddot) + (bias - bias0);
     // A = M̄⁰ E2ᵀ: the last n − m columns of M̄⁰.
     let a = SMatrix::<f64, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
     let least_squares =
@@ -812,6 +816,29 @@ where
         .collect())
 }
 
+/// [`nonsingular_values`] at a point `(θ, x2, x2')` of a [`ManifoldBox`] search: `q` on
+/// the true plant's manifold, `q' = T [0; x2']`.
+fn nonsingular_point<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    tracker: &mut manifold::Tracker<N>,
+    point: &[f64],
+) -> Result<Vec<(f64, JointSample<N, K>)>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K>,
+{
+    let parameters: [f64; K] = core::array::from_fn(|k| point[k]);
+    let plant = Pl::with_parameters(parameters);
+    let x2 = slice::<P>(point, K);
+    let q = on_manifold(tracker, &plant, &parameters, &x2)?;
+    let q_dot = plant.transform(&q) * lift::<f64, N, M, P>(&slice::<P>(point, K + P));
+    let at = JointSample {
+        parameters,
+        q,
+        q_dot,
+    };
+    nonsingular_values::<Pl, N, M, K>(nominal, &plant, at)
+}
+
 /// The result from the search's outputs in [`nonsingular_values`]' order.
 fn nonsingular_result<const N: usize, const K: usize>(
     outcome: search::Outcome<JointSample<N, K>>,
@@ -920,17 +947,7 @@ where
     let (lower, upper) = stack(&[parameters, &states.x2, &states.x2_dot])?;
     let mut tracker = tracker(nominal, &states.seed)?;
     let outcome = search::maximize(&lower, &upper, 2 * N * N + N, sampling, |point| {
-        let parameters: [f64; K] = core::array::from_fn(|k| point[k]);
-        let plant = Pl::with_parameters(parameters);
-        let x2 = slice::<P>(point, K);
-        let q = on_manifold(&mut tracker, &plant, &parameters, &x2)?;
-        let q_dot = plant.transform(&q) * lift::<N, M, P>(&slice::<P>(point, K + P));
-        let at = JointSample {
-            parameters,
-            q,
-            q_dot,
-        };
-        nonsingular_values::<Pl, N, M, K>(nominal, &plant, at)
+        nonsingular_point::<Pl, N, M, P, K>(nominal, &mut tracker, point)
     })?;
     Ok(nonsingular_result(outcome))
 }

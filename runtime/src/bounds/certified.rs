@@ -12,7 +12,7 @@ use super::enclosure::{Enclosing, magnitudes, manifold_enclosure, product, resid
 use super::interval::Interval;
 use super::{
     BoundsError, Sampling, TransformedBox, TransformedSample, check_box, check_parameters,
-    check_unmodelled, search, stack, tracker, transformed_values,
+    check_unmodelled, lift, search, stack, tracker, transformed_values,
 };
 use crate::{OverScalar, Parameters, Real, Surface, TVscGains, TransformedPlant};
 
@@ -55,7 +55,8 @@ impl Default for Certification {
 }
 
 impl Certification {
-    fn check(&self) -> Result<Stopping, BoundsError> {
+    /// The settings checked, as the branch and bound takes them.
+    pub(super) fn stopping(&self) -> Result<Stopping, BoundsError> {
         self.sampling.check()?;
         if !(self.gap > 0.0 && self.gap.is_finite()) {
             return Err(BoundsError::Certification(
@@ -312,13 +313,6 @@ impl<const N: usize, const P: usize> Motion<N, P> for SlidingBox<N, P> {
     }
 }
 
-/// `E2ᵀ v = [0; v]`.
-fn lift<R: Real, const N: usize, const M: usize, const P: usize>(
-    v: &SVector<R, P>,
-) -> SVector<R, N> {
-    SVector::from_fn(|i, _| if i < M { R::from_f64(0.0) } else { v[i - M] })
-}
-
 /// What `W` is made of at a box of states: `W = L r` with `r = r₀ − Tᵀ F_eq`, for
 /// the least-squares `L` of eq. (39) and the effective one of eq. (41)-(42).
 struct Parts<R, const N: usize, const P: usize> {
@@ -485,7 +479,7 @@ where
             for rate in rates.iter().flatten() {
                 for r in rate.iter() {
                     let s = r.derivative.magnitude() * z.width();
-                    if smear.is_none_or(|(_, best)| s > best) {
+                    if s.is_finite() && smear.is_none_or(|(_, best)| s > best) {
                         smear = Some((k, s));
                     }
                 }
@@ -519,7 +513,12 @@ where
             }
         }
     }
-    (upper, smear.map(|(k, _)| k))
+    // Where a bound is infinite, its smear says nothing: the branch and bound splits
+    // the free coordinates first.
+    let split = smear
+        .filter(|_| upper.iter().all(|u| u.is_finite()))
+        .map(|(k, _)| k);
+    (upper, split)
 }
 
 /// The certified bounds of `W` over `parameters × motion`.
@@ -540,7 +539,7 @@ where
     check_parameters(nominal, parameters)?;
     motion.check()?;
     check_unmodelled(motion.unmodelled())?;
-    let stopping = certification.check()?;
+    let stopping = certification.stopping()?;
     let root: Vec<Interval> = [&parameters[..], &motion.boxes()].concat();
     let (lower, upper) = stack(&[&root[..]])?;
     let unmodelled = SVector::from(motion.unmodelled().unwrap_or([0.0; N]));
