@@ -377,6 +377,76 @@ fn w0<R: Real, const N: usize, const P: usize>(
         .map(|l| l.as_ref().map(|l| product(l, &parts.residual)))
 }
 
+/// `(k, ∂W₀/∂z_k)` over a box for each non-degenerate dimension `k`.
+type Slopes<const P: usize> = Vec<(usize, SVector<Interval, P>)>;
+
+/// A tighter enclosure of one output over a box from its natural enclosure `natural`,
+/// its value `centre` at the box's midpoint `m` and its derivatives' enclosures
+/// `slopes` `(k, ∂f/∂z_k(Z))`; and the dimension of largest smear among those where `f`
+/// is not monotone, with the smear.
+///
+/// The mean-value form `f(m) + Σ_k ∂f/∂z_k(Z) (Z_k − m_k)`, and the monotonicity test:
+/// where `∂f/∂z_k` has one sign on the whole box, `sup f` is on the face where `z_k` is at
+/// the end that sign points to, and `inf f` on the opposite one, so `f` is evaluated
+/// there (`at_face`, at a point of the other dimensions' midpoints) and those
+/// dimensions drop out of the mean-value sum. Every enclosure is sound; they are
+/// intersected.
+pub(super) fn tighten(
+    natural: Interval,
+    centre: Interval,
+    slopes: impl Iterator<Item = (usize, Interval)> + Clone,
+    coordinates: &[Interval],
+    mut at_face: impl FnMut(&[Interval]) -> Option<Interval>,
+) -> (Interval, Option<(usize, f64)>) {
+    let offset = |k: usize| coordinates[k] - Interval::point(coordinates[k].midpoint());
+    let spread = |free: &dyn Fn(&Interval) -> bool| {
+        slopes
+            .clone()
+            .filter(|(_, d)| free(d))
+            .fold(Interval::point(0.0), |sum, (k, d)| sum + d * offset(k))
+    };
+    let monotone = |d: &Interval| d.lo >= 0.0 || d.hi <= 0.0;
+    let mut enclosure = natural.intersect(&(centre + spread(&|_| true)));
+    if slopes.clone().any(|(_, d)| monotone(&d)) {
+        let rest = spread(&|d| !monotone(d));
+        for toward_up in [true, false] {
+            let mut face: Vec<Interval> = coordinates
+                .iter()
+                .map(|z| Interval::point(z.midpoint()))
+                .collect();
+            for (k, d) in slopes.clone().filter(|(_, d)| monotone(d)) {
+                let up = (d.lo >= 0.0) == toward_up;
+                face[k] = Interval::point(if up {
+                    coordinates[k].hi
+                } else {
+                    coordinates[k].lo
+                });
+            }
+            let Some(value) = at_face(&face) else {
+                continue;
+            };
+            let bound = value + rest;
+            let narrowed = if toward_up {
+                Interval::new(enclosure.lo, enclosure.hi.min(bound.hi))
+            } else {
+                Interval::new(enclosure.lo.max(bound.lo), enclosure.hi)
+            };
+            if narrowed.lo <= narrowed.hi {
+                enclosure = narrowed;
+            }
+        }
+    }
+    let smear = slopes
+        .filter(|(_, d)| !monotone(d))
+        .map(|(k, d)| (k, d.magnitude() * coordinates[k].width()))
+        .filter(|(_, s)| s.is_finite())
+        .fold(None, |best: Option<(usize, f64)>, (k, s)| match best {
+            Some((_, b)) if b >= s => best,
+            _ => Some((k, s)),
+        });
+    (enclosure, smear)
+}
+
 /// Upper bounds on `|W_ls,i|` and then `|W_eff,i|` over a box of the search, each `∞`
 /// where the box cannot be bounded.
 ///
@@ -428,14 +498,16 @@ where
         .collect();
     let mut w = w0(&natural);
     if let Some((_, centre)) = at(&midpoint) {
-        let mut mean_value = w0(&centre);
+        let centre = w0(&centre);
         let t = natural.transform;
         let dual_nominal =
             <Pl::Over<Dual<Interval>>>::with_parameters(nominal_values.map(|v| Dual {
                 value: Interval::point(v),
                 derivative: Interval::point(0.0),
             }));
-        for (k, z) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
+        // ∂W₀/∂z_k over the box, per kind, for each non-degenerate dimension k.
+        let mut derivatives: [Option<Slopes<P>>; 2] = [Some(Vec::new()), Some(Vec::new())];
+        for (k, _) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
             let seeded = |d: usize| Dual {
                 value: coordinates[d],
                 derivative: Interval::point(if d == k { 1.0 } else { 0.0 }),
@@ -475,27 +547,36 @@ where
                 &x2_dot,
                 &x2_ddot,
             ));
-            let offset = *z - Interval::point(z.midpoint());
-            for rate in rates.iter().flatten() {
-                for r in rate.iter() {
-                    let s = r.derivative.magnitude() * z.width();
-                    if s.is_finite() && smear.is_none_or(|(_, best)| s > best) {
-                        smear = Some((k, s));
+            for (found, rate) in derivatives.iter_mut().zip(rates) {
+                *found = match (found.take(), rate) {
+                    (Some(mut found), Some(rate)) => {
+                        found.push((k, rate.map(|r| r.derivative)));
+                        Some(found)
                     }
-                }
-            }
-            for (sum, rate) in mean_value.iter_mut().zip(rates) {
-                *sum = match (sum.take(), rate) {
-                    (Some(sum), Some(rate)) => Some(SVector::from_fn(|i, _| {
-                        sum[i] + rate[i].derivative * offset
-                    })),
                     _ => None,
                 };
             }
         }
-        for (w, mean_value) in w.iter_mut().zip(mean_value) {
-            if let (Some(w), Some(mean_value)) = (w.as_mut(), mean_value) {
-                *w = SVector::from_fn(|i, _| w[i].intersect(&mean_value[i]));
+        for kind in 0..2 {
+            let (Some(w), Some(slopes), Some(centre)) =
+                (w[kind].as_mut(), &derivatives[kind], &centre[kind])
+            else {
+                continue;
+            };
+            for i in 0..P {
+                let (enclosure, output_smear) = tighten(
+                    w[i],
+                    centre[i],
+                    slopes.iter().map(|(k, d)| (*k, d[i])),
+                    coordinates,
+                    |face| at(face).and_then(|(_, parts)| w0(&parts)[kind].map(|v| v[i])),
+                );
+                w[i] = enclosure;
+                if let Some((k, s)) = output_smear
+                    && smear.is_none_or(|(_, best)| s > best)
+                {
+                    smear = Some((k, s));
+                }
             }
         }
     }

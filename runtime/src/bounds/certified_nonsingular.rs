@@ -7,7 +7,7 @@ use std::vec::Vec;
 use nalgebra::{SMatrix, SVector};
 
 use super::branch_bound::{self, Evaluation, Stopping};
-use super::certified::{Certification, Certified};
+use super::certified::{Certification, Certified, tighten};
 use super::dual::Dual;
 use super::enclosure::{manifold_enclosure, product, residual_at};
 use super::interval::Interval;
@@ -180,11 +180,11 @@ where
         .map(|z| Interval::point(z.midpoint()))
         .collect();
     if let Some((_, _, _, centre)) = at(&midpoint) {
-        let mut mean_value = Some(centre);
+        let mut slopes: Vec<(usize, Vec<Interval>)> = Vec::new();
         let dual_nominal = <Pl::Over<Dual<Interval>>>::with_parameters(
             nominal_values.map(|v| constant(Interval::point(v))),
         );
-        for (k, z) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
+        for (k, _) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
             let seeded = |d: usize| Dual {
                 value: coordinates[d],
                 derivative: Interval::point(if d == k { 1.0 } else { 0.0 }),
@@ -211,26 +211,22 @@ where
                 &lift::<Dual<Interval>, N, M, P>(&x2_dot),
             );
             let rates = differences(&plant, &dual_nominal, &q_dual, &q_dot_dual);
-            let offset = *z - Interval::point(z.midpoint());
-            for r in &rates {
-                let s = r.derivative.magnitude() * z.width();
-                if s.is_finite() && smear.is_none_or(|(_, best)| s > best) {
-                    smear = Some((k, s));
-                }
-            }
-            mean_value = mean_value.map(|sum| {
-                sum.iter()
-                    .zip(&rates)
-                    .map(|(s, r)| *s + r.derivative * offset)
-                    .collect()
-            });
+            slopes.push((k, rates.iter().map(|r| r.derivative).collect()));
         }
-        if let Some(mean_value) = mean_value {
-            values = values
-                .iter()
-                .zip(&mean_value)
-                .map(|(v, m)| v.intersect(m))
-                .collect();
+        for (c, value) in values.iter_mut().enumerate() {
+            let (enclosure, output_smear) = tighten(
+                *value,
+                centre[c],
+                slopes.iter().map(|(k, d)| (*k, d[c])),
+                coordinates,
+                |face| at(face).map(|(_, _, _, outputs)| outputs[c]),
+            );
+            *value = enclosure;
+            if let Some((k, s)) = output_smear
+                && smear.is_none_or(|(_, best)| s > best)
+            {
+                smear = Some((k, s));
+            }
         }
     }
     let magnitude = |x: &Interval| {
