@@ -602,6 +602,37 @@ where
     (upper, split)
 }
 
+/// One box of a branch and bound on the manifold: the outputs sampled at its midpoint
+/// (`sample`, whose details give the manifold point by `q_of`), and enclosed over it by
+/// `enclose` from that point and the true plant's `T` there (the Krawczyk start);
+/// unbounded where the midpoint cannot be evaluated.
+pub(super) fn evaluate_box<Pl, D, const N: usize, const M: usize, const P: usize, const K: usize>(
+    intervals: &[Interval],
+    outputs: usize,
+    sample: &mut impl FnMut(&[f64]) -> Result<Vec<(f64, D)>, BoundsError>,
+    q_of: impl Fn(&D) -> SVector<f64, N>,
+    enclose: impl FnOnce(&SVector<f64, N>, &SMatrix<f64, N, N>) -> (Vec<f64>, Option<usize>),
+) -> Evaluation<D>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K>,
+{
+    let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
+    let found = sample(&midpoint).ok();
+    let (upper, split) = match &found {
+        Some(values) => {
+            let q = q_of(&values[0].1);
+            let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
+            enclose(&q, &Pl::with_parameters(theta).transform(&q))
+        }
+        None => (vec![f64::INFINITY; outputs], None),
+    };
+    Evaluation {
+        upper,
+        found,
+        split,
+    }
+}
+
 /// The certified bounds of `W` over `parameters × motion`.
 fn certify<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: usize>(
     nominal: &Pl,
@@ -639,22 +670,13 @@ where
     let sampled = search::maximize(&lower, &upper, 2 * P, &certification.sampling, &mut values)?;
     let critical: Vec<usize> = motion.positions().into_iter().map(|d| K + d).collect();
     let outcome = branch_bound::maximize(root, sampled.best, &stopping, &critical, |intervals| {
-        let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
-        let found = values(&midpoint).ok();
-        let (upper, split) = match &found {
-            Some(values) => {
-                let q = values[0].1.q;
-                let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
-                let t = Pl::with_parameters(theta).transform(&q);
-                enclose_w::<Pl, _, N, M, P, K>(nominal, motion, intervals, &unmodelled, &q, &t)
-            }
-            None => (vec![f64::INFINITY; 2 * P], None),
-        };
-        Evaluation {
-            upper,
-            found,
-            split,
-        }
+        evaluate_box::<Pl, _, N, M, P, K>(
+            intervals,
+            2 * P,
+            &mut values,
+            |at| at.q,
+            |q, t| enclose_w::<Pl, _, N, M, P, K>(nominal, motion, intervals, &unmodelled, q, t),
+        )
     });
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,

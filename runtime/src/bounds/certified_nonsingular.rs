@@ -6,8 +6,8 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::branch_bound::{self, Evaluation, Stopping};
-use super::certified::{Certification, Certified, tighten};
+use super::branch_bound::{self, Stopping};
+use super::certified::{Certification, Certified, evaluate_box, tighten};
 use super::dual::Dual;
 use super::enclosure::{manifold_enclosure, product, residual_at};
 use super::interval::Interval;
@@ -306,22 +306,13 @@ where
     )?;
     let critical: Vec<usize> = (K..K + P).collect();
     let outcome = branch_bound::maximize(root, sampled.best, &stopping, &critical, |intervals| {
-        let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
-        let found = values(&midpoint).ok();
-        let (upper, split) = match &found {
-            Some(values) => {
-                let q = values[0].1.q;
-                let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
-                let t = Pl::with_parameters(theta).transform(&q);
-                enclose_nonsingular::<Pl, N, M, P, K>(nominal, intervals, &q, &t)
-            }
-            None => (vec![f64::INFINITY; 2 * N * N + N], None),
-        };
-        Evaluation {
-            upper,
-            found,
-            split,
-        }
+        evaluate_box::<Pl, _, N, M, P, K>(
+            intervals,
+            2 * N * N + N,
+            &mut values,
+            |at| at.q,
+            |q, t| enclose_nonsingular::<Pl, N, M, P, K>(nominal, intervals, q, t),
+        )
     });
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,

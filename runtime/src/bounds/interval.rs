@@ -295,24 +295,28 @@ impl Neg for Interval {
     }
 }
 
+/// `[min, max]` of `bound(x, y, toward_up)` over the four pairs of ends, each rounded
+/// the way it bounds; the whole line if an end is NaN.
+fn over_ends(a: Interval, b: Interval, bound: fn(f64, f64, bool) -> f64) -> Interval {
+    if [a.lo, a.hi, b.lo, b.hi].iter().any(|x| x.is_nan()) {
+        return Interval::ENTIRE;
+    }
+    let ends = [(a.lo, b.lo), (a.lo, b.hi), (a.hi, b.lo), (a.hi, b.hi)];
+    let lo = ends
+        .iter()
+        .map(|&(x, y)| bound(x, y, false))
+        .fold(f64::INFINITY, f64::min);
+    let hi = ends
+        .iter()
+        .map(|&(x, y)| bound(x, y, true))
+        .fold(f64::NEG_INFINITY, f64::max);
+    checked(lo, hi)
+}
+
 impl Mul for Interval {
     type Output = Self;
     fn mul(self, other: Self) -> Self {
-        let ends = [
-            (self.lo, other.lo),
-            (self.lo, other.hi),
-            (self.hi, other.lo),
-            (self.hi, other.hi),
-        ];
-        let lo = ends
-            .iter()
-            .map(|&(x, y)| product(x, y, false))
-            .fold(f64::INFINITY, f64::min);
-        let hi = ends
-            .iter()
-            .map(|&(x, y)| product(x, y, true))
-            .fold(f64::NEG_INFINITY, f64::max);
-        checked(lo, hi)
+        over_ends(self, other, product)
     }
 }
 
@@ -322,21 +326,7 @@ impl Div for Interval {
         if !(other.lo > 0.0 || other.hi < 0.0) {
             return Self::ENTIRE;
         }
-        let ends = [
-            (self.lo, other.lo),
-            (self.lo, other.hi),
-            (self.hi, other.lo),
-            (self.hi, other.hi),
-        ];
-        let lo = ends
-            .iter()
-            .map(|&(x, y)| quotient(x, y, false))
-            .fold(f64::INFINITY, f64::min);
-        let hi = ends
-            .iter()
-            .map(|&(x, y)| quotient(x, y, true))
-            .fold(f64::NEG_INFINITY, f64::max);
-        checked(lo, hi)
+        over_ends(self, other, quotient)
     }
 }
 
