@@ -477,17 +477,21 @@ where
 {
     let unbounded = vec![f64::INFINITY; 2 * P];
     let nominal_values = nominal.parameters();
-    let at = |z: &[Interval]| {
+    let at = |z: &[Interval], within: Option<&SVector<Interval, N>>| {
         let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
         let [x2, x2_dot, x2_ddot] = motion.state::<Interval>(&z[K..]);
         let q = manifold_enclosure(&plant, &x2.into(), approximation, preconditioner)?;
+        // A sub-box's point must be the one the box's enclosure holds (unique there).
+        if within.is_some_and(|box_q| (0..N).any(|i| !q[i].is_subset_of(&box_q[i]))) {
+            return None;
+        }
         let nominal = <Pl::Over<Interval>>::with_parameters(nominal_values.map(Interval::point));
         Some((
             q,
             parts::<Interval, _, N, M, P>(&plant, &nominal, &q, &x2_dot, &x2_ddot),
         ))
     };
-    let Some((q, natural)) = at(coordinates) else {
+    let Some((q, natural)) = at(coordinates, None) else {
         return (unbounded, None);
     };
     // The largest smear |∂W₀,i/∂z_k| · width_k over the outputs, and its dimension.
@@ -497,7 +501,7 @@ where
         .map(|z| Interval::point(z.midpoint()))
         .collect();
     let mut w = w0(&natural);
-    if let Some((_, centre)) = at(&midpoint) {
+    if let Some((_, centre)) = at(&midpoint, Some(&q)) {
         let centre = w0(&centre);
         let t = natural.transform;
         let dual_nominal =
@@ -569,7 +573,7 @@ where
                     centre[i],
                     slopes.iter().map(|(k, d)| (*k, d[i])),
                     coordinates,
-                    |face| at(face).and_then(|(_, parts)| w0(&parts)[kind].map(|v| v[i])),
+                    |face| at(face, Some(&q)).and_then(|(_, parts)| w0(&parts)[kind].map(|v| v[i])),
                 );
                 w[i] = enclosure;
                 if let Some((k, s)) = output_smear
@@ -618,9 +622,9 @@ where
 {
     let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
     let found = sample(&midpoint).ok();
-    let (upper, split) = match &found {
-        Some(values) => {
-            let q = q_of(&values[0].1);
+    let (upper, split) = match found.as_ref().and_then(|values| values.first()) {
+        Some((_, at)) => {
+            let q = q_of(at);
             let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
             enclose(&q, &Pl::with_parameters(theta).transform(&q))
         }

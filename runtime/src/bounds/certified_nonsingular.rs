@@ -155,15 +155,19 @@ where
     let x2_of = |z: &[Interval]| -> SVector<Interval, P> { SVector::from_fn(|i, _| z[K + i]) };
     let x2_dot_of =
         |z: &[Interval]| -> SVector<Interval, P> { SVector::from_fn(|i, _| z[K + P + i]) };
-    let at = |z: &[Interval]| {
+    let at = |z: &[Interval], within: Option<&SVector<Interval, N>>| {
         let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
         let q = manifold_enclosure(&plant, &x2_of(z).into(), approximation, preconditioner)?;
+        // A sub-box's point must be the one the box's enclosure holds (unique there).
+        if within.is_some_and(|box_q| (0..N).any(|i| !q[i].is_subset_of(&box_q[i]))) {
+            return None;
+        }
         let t = plant.transform(&q);
         let q_dot = product(&t, &lift::<Interval, N, M, P>(&x2_dot_of(z)));
         let nominal = <Pl::Over<Interval>>::with_parameters(nominal_values.map(Interval::point));
         Some((q, q_dot, t, differences(&plant, &nominal, &q, &q_dot)))
     };
-    let Some((q, q_dot, t, natural)) = at(coordinates) else {
+    let Some((q, q_dot, t, natural)) = at(coordinates, None) else {
         return unbounded;
     };
     let theta: [Dual<Interval>; K] = core::array::from_fn(|k| constant(coordinates[k]));
@@ -179,7 +183,7 @@ where
         .iter()
         .map(|z| Interval::point(z.midpoint()))
         .collect();
-    if let Some((_, _, _, centre)) = at(&midpoint) {
+    if let Some((_, _, _, centre)) = at(&midpoint, Some(&q)) {
         let mut slopes: Vec<(usize, Vec<Interval>)> = Vec::new();
         let dual_nominal = <Pl::Over<Dual<Interval>>>::with_parameters(
             nominal_values.map(|v| constant(Interval::point(v))),
@@ -219,7 +223,7 @@ where
                 centre[c],
                 slopes.iter().map(|(k, d)| (*k, d[c])),
                 coordinates,
-                |face| at(face).map(|(_, _, _, outputs)| outputs[c]),
+                |face| at(face, Some(&q)).map(|(_, _, _, outputs)| outputs[c]),
             );
             *value = enclosure;
             if let Some((k, s)) = output_smear

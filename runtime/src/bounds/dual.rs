@@ -12,8 +12,10 @@
 //! Where a function is not differentiable (`abs`, `min`, `max`, `copysign` at their
 //! kinks) the rule gives, at a point, one element of the generalised gradient, and for
 //! an interval straddling the kink an enclosure of all of them, because `sign` of such
-//! an interval is `[−1, 1]`. Jumps (`sign`, and `copysign` in its second argument)
-//! contribute no derivative.
+//! an interval is `[−1, 1]`. Across a jump (`sign`, `copysign` in its second argument,
+//! `atan2` across its cut) there is no derivative: at a point the rule gives 0, and for
+//! an interval that may cross the jump the derivative is unbounded, so no mean-value
+//! bound is built across it.
 //!
 //! Written here rather than taken from `num-dual`: its dual numbers require the inner
 //! type to implement its `DualNum` trait over a float (`DualNum<F: Float>`), which an
@@ -199,13 +201,20 @@ impl<R: Real> Real for Dual<R> {
         }
     }
 
-    /// `atan2(y, x)' = (x y' − y x') / (x² + y²)`, with `self = y`.
+    /// `atan2(y, x)' = (x y' − y x') / (x² + y²)`, with `self = y`; across the cut
+    /// along the negative x axis the angle jumps by 2π, and the derivative is then
+    /// unbounded as for [`Real::sign`]: the added term is 0 at a point and where
+    /// `x > 0`, and unbounded for a box where `y` may change sign with `x ≤ 0`.
     fn atan2(self, x: Self) -> Self {
         let y = self;
+        let across_cut = (y.derivative.abs() + x.derivative.abs())
+            * jump(y.value)
+            * (R::from_f64(1.0) - x.value.sign());
         Self {
             value: y.value.atan2(x.value),
             derivative: (x.value * y.derivative - y.value * x.derivative)
-                / (square(x.value) + square(y.value)),
+                / (square(x.value) + square(y.value))
+                + across_cut,
         }
     }
 
@@ -318,8 +327,30 @@ impl<R: Real> Real for Dual<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bounds::Interval;
 
     type D = Dual<f64>;
+
+    /// Across atan2's cut the angle jumps by 2π: a box of y straddling 0 at x = −1 must
+    /// get an unbounded derivative, or a mean-value form would claim a narrow range
+    /// (the second reading's counterexample: atan2(y, −1) on y ∈ [−0.1, 0.3]). Away
+    /// from the cut (x > 0) the derivative stays bounded.
+    #[test]
+    fn atan2_across_its_cut_has_no_bounded_derivative() {
+        let y = Dual {
+            value: Interval::new(-0.1, 0.3),
+            derivative: Interval::point(1.0),
+        };
+        let at = |x: f64| {
+            y.atan2(Dual {
+                value: Interval::point(x),
+                derivative: Interval::point(0.0),
+            })
+            .derivative
+        };
+        assert!(!at(-1.0).is_bounded());
+        assert!(at(1.0).is_bounded());
+    }
 
     fn constant(x: f64) -> D {
         D::from_f64(x)

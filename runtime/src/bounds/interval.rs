@@ -18,8 +18,9 @@
 //!   and each upper end up by one ulp ([`f64::next_down`], [`f64::next_up`]), unless
 //!   the operation was exact (a sum TwoSum finds exact, a product or quotient of 0).
 //! - The transcendental functions come from [`libm`] (musl's, whatever the `std`
-//!   feature), whose documented error is below 1 ulp; each end is moved outward by
-//!   [`LIBM_ULPS`] ulps. Extrema inside the interval (sin and cos at their peaks, cosh
+//!   feature). Their errors are within about 2 ulp (a second reading against mpmath
+//!   found at most 1.2 ulp for sinh and atan2, 1.8 ulp for tanh); each end is moved
+//!   outward by [`LIBM_ULPS`] ulps. Extrema inside the interval (sin and cos at their peaks, cosh
 //!   at 0) are added where the interval may contain them, with a margin for the
 //!   rounding of the argument reduction.
 //! - Where the exact set is unbounded or a function is not defined on the whole
@@ -39,9 +40,8 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use crate::Real;
 
-/// How many ulps each end of a libm result is moved outward: musl documents its
-/// functions to be within 1 ulp; two more cover the argument's own rounding where
-/// a function is evaluated at a computed point.
+/// How many ulps each end of a libm result is moved outward: musl's functions are
+/// within about 2 ulp of the exact result (1.8 ulp for tanh, the largest measured).
 pub const LIBM_ULPS: u32 = 3;
 
 /// A closed interval `[lo, hi]`; `lo = hi` fixes a coordinate.
@@ -137,17 +137,19 @@ fn increasing(x: Interval, f: fn(f64) -> f64) -> Interval {
         return Interval::ENTIRE;
     }
     let (lo, hi) = (f(x.lo), f(x.hi));
-    if lo.is_nan() || hi.is_nan() {
+    // An inverted result means the function was not increasing over the interval
+    // (a pole the test above missed): no enclosure but the whole line.
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return Interval::ENTIRE;
     }
     Interval::new(down_by(lo, LIBM_ULPS), up_by(hi, LIBM_ULPS))
 }
 
 /// Whether `[lo, hi]` may contain a point `phase + 2πk`: the test errs towards yes, by
-/// a margin far above the rounding of `(x − phase) / 2π` for the arguments it is
-/// asked about (|x| < 2⁴⁰).
+/// a margin (in periods) far above its own rounding, which grows with the argument
+/// (`lo − phase`, the quotient and `TAU` itself round: about `4·10⁻¹⁷ |x|` periods).
 fn may_contain_phase(lo: f64, hi: f64, phase: f64) -> bool {
-    let margin = 1e-9;
+    let margin = 1e-9 + 1e-15 * lo.abs().max(hi.abs());
     let first = ((lo - phase) / TAU - margin).ceil();
     let last = ((hi - phase) / TAU + margin).floor();
     first <= last
@@ -257,6 +259,11 @@ impl Interval {
         } else {
             self.hull(other)
         }
+    }
+
+    /// Whether `self` lies in `other`.
+    pub(super) fn is_subset_of(&self, other: &Self) -> bool {
+        other.lo <= self.lo && self.hi <= other.hi
     }
 
     /// Whether `self` lies in the interior of `other`.
@@ -649,6 +656,18 @@ mod tests {
         );
         assert_eq!(Interval::new(-1.0, 4.0).sqrt(), Interval::ENTIRE);
         assert_eq!(Interval::new(-1.0, 1.0).powi(2).lo, 0.0);
+    }
+
+    /// Near 5·10⁹ the interval holds a peak of sin (π/2 + 2πk, checked with mpmath by
+    /// the second reading that found it), and near 1.3·10¹⁰ a trough of cos: a fixed
+    /// margin of the reduction missed both.
+    #[test]
+    fn extrema_at_large_arguments_are_found() {
+        let peak = Interval::new(5171030413.895511, 5171030413.895512);
+        assert_eq!(peak.sin().hi, 1.0);
+        assert_eq!(peak.tan(), Interval::ENTIRE);
+        let trough = Interval::new(12721792909.259039, 12721792909.25904);
+        assert_eq!(trough.cos().lo, -1.0);
     }
 
     #[test]
