@@ -393,3 +393,26 @@ fn nonsingular_bounds_hold_the_exact_and_the_sampled_values() {
         .expect("the bounds are finite");
     assert_eq!(gains.h_hat[1], 1.1 * certified.reduced_bias[1].upper);
 }
+
+/// Corollary 3 on the paper's box with `|F_eq,2| ≤ 1`: `W_eff = W₀ − G F_eq` with
+/// `G = N⁰⁻¹ E2 Tᵀ = [2q2, 1] / (4q2² + 1)`, so `sup |W_eff| = sup [1 + (80t² + 4t + 1) /
+/// (4t² + 1)]` over `t = |q2| ≤ 1`, which increases in `t`: 1 + 85/5 = 18 (derived by
+/// hand, as 89/5 is without `F_eq`).
+#[test]
+fn an_unmodelled_force_bound_adds_its_exact_worst_case() {
+    let motion = TransformedBox {
+        unmodelled: Some([0.0, 1.0]),
+        ..paper_box()
+    };
+    let bounds = certify_transformed(
+        &PaperPlant::default(),
+        &PAPER_PARAMETERS,
+        &motion,
+        &Certification::default(),
+    )
+    .expect("the paper's box is valid");
+    let eff = &bounds.effective[0];
+    assert!(eff.upper >= 18.0 && eff.settled, "{eff:?}");
+    assert!((eff.lower - 18.0).abs() < 1e-9, "{eff:?}");
+    assert_eq!(eff.at.f_eq[1].abs(), 1.0);
+}
