@@ -8,8 +8,9 @@ use nalgebra::{SMatrix, SVector};
 
 use super::branch_bound::{self, Evaluation, Stopping};
 use super::dual::Dual;
-use super::enclosure::{Enclosing, magnitudes, manifold_enclosure, product, residual_at};
+use super::enclosure::{Enclosing, magnitudes, manifold_enclosure, product};
 use super::interval::Interval;
+use super::manifold::residual;
 use super::{
     BoundsError, Sampling, TransformedBox, TransformedSample, check_box, check_parameters,
     check_unmodelled, lift, search, stack, tracker, transformed_values,
@@ -377,6 +378,40 @@ fn w0<R: Real, const N: usize, const P: usize>(
         .map(|l| l.as_ref().map(|l| product(l, &parts.residual)))
 }
 
+/// The manifold point over a box as a dual interval: its value `q` (the box's
+/// enclosure) and its derivative along the direction the duals `plant` (parameters) and
+/// `x2` are seeded with, `dq = T ([0; dx2] − ∂G/∂θ dθ)` by the implicit function theorem
+/// on `G(q) = [φ(q); X2(q) − x2] = 0` (`∂G/∂θ dθ` is `G`'s dual part at the constant
+/// `q`), with `T` enclosed over the box.
+pub(super) fn moving_manifold_point<Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    q: &SVector<Interval, N>,
+    x2: &SVector<Dual<Interval>, P>,
+    t: &SMatrix<Interval, N, N>,
+) -> SVector<Dual<Interval>, N>
+where
+    Pl: TransformedPlant<Dual<Interval>, N, M, P>,
+{
+    let drift = residual(
+        plant,
+        &q.map(Dual::constant),
+        &x2.map(|v| Dual::constant(v.value)),
+    );
+    let forcing = SVector::<Interval, N>::from_fn(|i, _| {
+        let moved = if i < M {
+            Interval::point(0.0)
+        } else {
+            x2[i - M].derivative
+        };
+        moved - drift[i].derivative
+    });
+    let dq = product(t, &forcing);
+    SVector::from_fn(|i, _| Dual {
+        value: q[i],
+        derivative: dq[i],
+    })
+}
+
 /// `(k, ∂W₀/∂z_k)` over a box for each non-degenerate dimension `k`.
 type Slopes<const P: usize> = Vec<(usize, SVector<Interval, P>)>;
 
@@ -504,11 +539,9 @@ where
     if let Some((_, centre)) = at(&midpoint, Some(&q)) {
         let centre = w0(&centre);
         let t = natural.transform;
-        let dual_nominal =
-            <Pl::Over<Dual<Interval>>>::with_parameters(nominal_values.map(|v| Dual {
-                value: Interval::point(v),
-                derivative: Interval::point(0.0),
-            }));
+        let dual_nominal = <Pl::Over<Dual<Interval>>>::with_parameters(
+            nominal_values.map(|v| Dual::constant(Interval::point(v))),
+        );
         // ∂W₀/∂z_k over the box, per kind, for each non-degenerate dimension k.
         let mut derivatives: [Option<Slopes<P>>; 2] = [Some(Vec::new()), Some(Vec::new())];
         for (k, _) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
@@ -520,30 +553,7 @@ where
             let plant =
                 <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(|j| z_dual[j]));
             let [x2, x2_dot, x2_ddot] = motion.state::<Dual<Interval>>(&z_dual[K..]);
-            // dq = T ([0; dx2] − ∂G/∂θ dθ): the implicit function theorem on
-            // G(q) = [φ(q); X2(q) − x2] = 0, with ∂G/∂θ dθ from G's dual part at q.
-            let q_constant = q.map(|v| Dual {
-                value: v,
-                derivative: Interval::point(0.0),
-            });
-            let x2_rate = x2.map(|v| Dual {
-                value: v.value,
-                derivative: Interval::point(0.0),
-            });
-            let drift = residual_at(&plant, &q_constant, &x2_rate);
-            let forcing = SVector::<Interval, N>::from_fn(|i, _| {
-                let moved = if i < M {
-                    Interval::point(0.0)
-                } else {
-                    x2[i - M].derivative
-                };
-                moved - drift[i].derivative
-            });
-            let dq = product(&t, &forcing);
-            let q_dual = SVector::from_fn(|i, _| Dual {
-                value: q[i],
-                derivative: dq[i],
-            });
+            let q_dual = moving_manifold_point(&plant, &q, &x2, &t);
             let rates = w0(&parts::<Dual<Interval>, _, N, M, P>(
                 &plant,
                 &dual_nominal,

@@ -7,9 +7,9 @@ use std::vec::Vec;
 use nalgebra::{SMatrix, SVector};
 
 use super::branch_bound::{self, Stopping};
-use super::certified::{Certification, Certified, evaluate_box, tighten};
+use super::certified::{Certification, Certified, evaluate_box, moving_manifold_point, tighten};
 use super::dual::Dual;
-use super::enclosure::{manifold_enclosure, product, residual_at};
+use super::enclosure::{manifold_enclosure, product};
 use super::interval::Interval;
 use super::{
     BoundsError, JointSample, ManifoldBox, check_box, check_parameters, lift, nonsingular_point,
@@ -123,14 +123,6 @@ fn differences<R: Real, Pl: Plant<R, N, M>, const N: usize, const M: usize>(
         .collect()
 }
 
-/// A dual interval with derivative 0.
-fn constant(value: Interval) -> Dual<Interval> {
-    Dual {
-        value,
-        derivative: Interval::point(0.0),
-    }
-}
-
 /// Upper bounds on the outputs (`ΔM`, `Ṁ`, `ΔH`) over a box, each `∞` where the box
 /// cannot be bounded, and the dimension of largest smear.
 ///
@@ -170,7 +162,7 @@ where
     let Some((q, q_dot, t, natural)) = at(coordinates, None) else {
         return unbounded;
     };
-    let theta: [Dual<Interval>; K] = core::array::from_fn(|k| constant(coordinates[k]));
+    let theta: [Dual<Interval>; K] = core::array::from_fn(|k| Dual::constant(coordinates[k]));
     let dual_plant = <Pl::Over<Dual<Interval>>>::with_parameters(theta);
     let moving = SVector::<Dual<Interval>, N>::from_fn(|i, _| Dual {
         value: q[i],
@@ -186,7 +178,7 @@ where
     if let Some((_, _, _, centre)) = at(&midpoint, Some(&q)) {
         let mut slopes: Vec<(usize, Vec<Interval>)> = Vec::new();
         let dual_nominal = <Pl::Over<Dual<Interval>>>::with_parameters(
-            nominal_values.map(|v| constant(Interval::point(v))),
+            nominal_values.map(|v| Dual::constant(Interval::point(v))),
         );
         for (k, _) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
             let seeded = |d: usize| Dual {
@@ -194,21 +186,8 @@ where
                 derivative: Interval::point(if d == k { 1.0 } else { 0.0 }),
             };
             let plant = <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(seeded));
-            // dq = T ([0; dx2] − ∂G/∂θ dθ), as for W.
-            let drift = residual_at(&plant, &q.map(constant), &x2_of(coordinates).map(constant));
-            let forcing = SVector::<Interval, N>::from_fn(|i, _| {
-                let moved = if i < M || k != K + i - M {
-                    Interval::point(0.0)
-                } else {
-                    Interval::point(1.0)
-                };
-                moved - drift[i].derivative
-            });
-            let dq = product(&t, &forcing);
-            let q_dual = SVector::from_fn(|i, _| Dual {
-                value: q[i],
-                derivative: dq[i],
-            });
+            let x2 = SVector::<Dual<Interval>, P>::from_fn(|i, _| seeded(K + i));
+            let q_dual = moving_manifold_point(&plant, &q, &x2, &t);
             let x2_dot = SVector::<Dual<Interval>, P>::from_fn(|i, _| seeded(K + P + i));
             let q_dot_dual = product(
                 &plant.transform(&q_dual),

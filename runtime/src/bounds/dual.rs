@@ -44,6 +44,16 @@ fn square<R: Real>(x: R) -> R {
     x.powi(2)
 }
 
+impl<R: Real> Dual<R> {
+    /// `value` with derivative 0: a quantity that does not move along the direction.
+    pub fn constant(value: R) -> Self {
+        Self {
+            value,
+            derivative: R::from_f64(0.0),
+        }
+    }
+}
+
 impl<R: Real> Add for Dual<R> {
     type Output = Self;
     fn add(self, other: Self) -> Self {

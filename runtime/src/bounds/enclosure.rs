@@ -6,6 +6,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::dual::Dual;
 use super::interval::Interval;
+use super::manifold::residual;
 use crate::dense::solve;
 use crate::{Real, TransformedPlant};
 
@@ -120,26 +121,6 @@ pub(super) fn solve_enclosure<const R: usize, const C: usize>(
     bounded(&x).then_some(x)
 }
 
-/// `G(q) = [φ(q); X2(q) − x2]`, zero exactly on the manifold at `x2`.
-pub(super) fn residual_at<R: Real, Pl, const N: usize, const M: usize, const P: usize>(
-    plant: &Pl,
-    q: &SVector<R, N>,
-    x2: &SVector<R, P>,
-) -> SVector<R, N>
-where
-    Pl: TransformedPlant<R, N, M, P>,
-{
-    let phi = plant.constraint(q);
-    let (chart, _) = plant.chart(q, &SVector::from_element(R::from_f64(0.0)));
-    SVector::from_fn(|i, _| {
-        if i < M {
-            phi[i]
-        } else {
-            chart[i - M] - x2[i - M]
-        }
-    })
-}
-
 /// `D = ∂X/∂q = [J; ∂X2/∂q]` over a box of `q`: column `k` of `∂X2/∂q` is the rate of
 /// `X2` along the unit vector `e_k`, [`TransformedPlant::chart`]'s second output.
 fn jacobian<Pl, const N: usize, const M: usize, const P: usize>(
@@ -184,7 +165,7 @@ where
 {
     let center = points(approximation);
     let y = points(preconditioner);
-    let step = product(&y, &residual_at(plant, &center, &SVector::from(*x2)));
+    let step = product(&y, &residual(plant, &center, &SVector::from(*x2)));
     if !bounded(&step) {
         return None;
     }

@@ -3,8 +3,8 @@
 
 use nalgebra::SVector;
 
-use crate::TransformedPlant;
 use crate::dense::Lu;
+use crate::{Real, TransformedPlant};
 
 /// The most Newton iterations of one solve.
 const NEWTON_ITERATIONS: usize = 50;
@@ -18,17 +18,18 @@ const HOMOTOPY_STEPS: [usize; 3] = [4, 16, 64];
 /// A solve has converged when `‖X(q) − [0; x2]‖∞ ≤ TOLERANCE · (1 + ‖q‖∞)`.
 const TOLERANCE: f64 = 1e-12;
 
-/// `X(q) − [0; x2] = [φ(q); X2(q) − x2]`.
-fn residual<Pl, const N: usize, const M: usize, const P: usize>(
+/// `X(q) − [0; x2] = [φ(q); X2(q) − x2]`, zero exactly on the manifold at `x2`, over
+/// any scalar (points for Newton's method, intervals for the certified bounds).
+pub(super) fn residual<R: Real, Pl, const N: usize, const M: usize, const P: usize>(
     plant: &Pl,
-    q: &SVector<f64, N>,
-    x2: &SVector<f64, P>,
-) -> SVector<f64, N>
+    q: &SVector<R, N>,
+    x2: &SVector<R, P>,
+) -> SVector<R, N>
 where
-    Pl: TransformedPlant<f64, N, M, P> + ?Sized,
+    Pl: TransformedPlant<R, N, M, P> + ?Sized,
 {
     let phi = plant.constraint(q);
-    let (chart, _) = plant.chart(q, &SVector::zeros());
+    let (chart, _) = plant.chart(q, &SVector::from_element(R::from_f64(0.0)));
     SVector::from_fn(|i, _| {
         if i < M {
             phi[i]
