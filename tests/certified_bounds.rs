@@ -416,3 +416,38 @@ fn an_unmodelled_force_bound_adds_its_exact_worst_case() {
     assert!((eff.lower - 18.0).abs() < 1e-9, "{eff:?}");
     assert_eq!(eff.at.f_eq[1].abs(), 1.0);
 }
+
+vsc::plant! {
+    /// A plant whose `D = [J; ∂X2/∂q]` has a zero first pivot that CasADi cannot see:
+    /// `∂φ/∂q1 = 2 sin q1 cos q1 − 2 cos q1 sin q1`, zero only after rounding. So
+    /// the first Householder reflection of `T = D⁻¹` takes the sign of a value that
+    /// is zero in exact arithmetic.
+    pub struct HiddenZeroPivot {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { mass: 1.0 },
+        inertia: [[mass, 0.0], [0.0, mass]],
+        bias: [0.0, 0.0],
+        constraint: [q2 + q1.sin().powi(2) + q1.cos().powi(2) - 1.0],
+        tangent: [q1 + 0.5 * q2],
+    }
+}
+
+/// Over a thin box, the interval `T` encloses the `f64` one and stays thin. An interval
+/// `copysign(1, x)` over an `x` that holds zero is `[−1, 1]`, which made this `T`
+/// unbounded or wide; the reflection's sign is a free choice (`Real::reflection_sign`).
+#[test]
+fn a_hidden_zero_pivot_leaves_the_interval_transform_thin() {
+    let plant = HiddenZeroPivot::default();
+    let over = <HiddenZeroPivot as vsc::OverScalar>::Over::<Interval>::with_parameters(
+        plant.parameters().map(Interval::point),
+    );
+    for q in [Vector2::new(0.3, -0.2), Vector2::new(-1.1, 0.7)] {
+        let exact = plant.transform(&q);
+        let thin = over.transform(&q.map(|x| Interval::new(x - 1e-9, x + 1e-9)));
+        for (e, t) in exact.iter().zip(thin.iter()) {
+            assert!(t.contains(*e), "{t:?} does not hold T's entry {e}");
+            assert!(t.hi - t.lo < 1e-6, "T's entry {e} enclosed only by {t:?}");
+        }
+    }
+}

@@ -332,7 +332,10 @@ def householder(a):
     Returns (R, Q^T) with a = Q R, Q orthogonal (n x n) and R upper triangular in its
     first columns (n x k). Reflection j is H_j = I - v v^T / (v^T v) with
     v = x + s |x| e1, x the j-th column of R from the diagonal down and
-    s = copysign(1, x_1): no branch, and x_1 = 0 works; v^T v = 2 |x| (|x| + |x_1|).
+    s = copysign(1, x_1): no branch, and x_1 = 0 works; v^T v = 2 |x| (|x| + s x_1).
+    Every formula is written to be correct for either sign (s x_1 rather than |x_1|,
+    the same number in floating point), so an interval evaluation of the generated
+    code may choose s where x_1's interval holds zero (Real::reflection_sign).
     """
     r = entries(a)
     n, k = len(r), len(r[0])
@@ -342,7 +345,7 @@ def householder(a):
         norm = ca.sqrt(sum(xi ** 2 for xi in x))
         sign = ca.copysign(1, x[0])
         v = [x[0] + sign * norm] + x[1:]
-        beta = 1 / (norm * (norm + ca.fabs(x[0])))
+        beta = 1 / (norm * (norm + sign * x[0]))
         for mat, first, width in ((r, j + 1, k), (qt, 0, n)):
             for c in range(first, width):
                 w = beta * sum(v[i - j] * mat[i][c] for i in range(j, n))

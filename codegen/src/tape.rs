@@ -50,6 +50,12 @@ pub enum Op {
     Sign,
     /// |a| with the sign of b
     Copysign,
+    /// copysign(1, a): the sign of a Householder reflection. The declaration language
+    /// has no `copysign`; the bridge writes `copysign(1, x₁)` only for the reflections
+    /// of `D = Q R`, whose results are correct with either sign. So an interval
+    /// evaluation may pick one sign where `a`'s interval holds zero
+    /// (`vsc_runtime::Real::reflection_sign`).
+    ReflectionSign,
     /// min(a, b)
     Min,
     /// max(a, b)
@@ -272,6 +278,14 @@ fn statement(name: &str, args: Vec<Operand>) -> Option<Statement> {
     if args.len() != arity {
         return None;
     }
+    if let (Op::Copysign, [Operand::Constant(one), x]) = (op, args.as_slice())
+        && *one == 1.0
+    {
+        return Some(Statement {
+            op: Op::ReflectionSign,
+            args: vec![*x],
+        });
+    }
     if let (Op::Powf, [base, Operand::Constant(e)]) = (op, args.as_slice())
         && e.fract() == 0.0
         && e.abs() <= 64.0
@@ -417,6 +431,27 @@ mod tests {
         .program()
         .unwrap();
         assert_eq!(program.statements[0].op, Op::Powi(3));
+    }
+
+    #[test]
+    fn only_copysign_of_one_is_a_reflection_sign() {
+        let program = |magnitude: f64| {
+            tape(vec![
+                ("OP_INPUT", vec![0, 0], vec![0], None),
+                ("OP_CONST", vec![], vec![1], Some(magnitude.to_bits())),
+                ("OP_COPYSIGN", vec![1, 0], vec![0], None),
+                ("OP_OUTPUT", vec![0], vec![0, 0], None),
+            ])
+            .program()
+            .unwrap()
+        };
+        let sign = program(1.0);
+        assert_eq!(sign.statements[0].op, Op::ReflectionSign);
+        assert_eq!(
+            sign.statements[0].args,
+            [Operand::Input { input: 0, index: 0 }]
+        );
+        assert_eq!(program(2.0).statements[0].op, Op::Copysign);
     }
 
     #[test]

@@ -54,6 +54,14 @@ pub trait Real:
     fn tanh(self) -> Self;
     /// Integer power.
     fn powi(self, n: i32) -> Self;
+    /// The square `x·x`, the generated code's `OP_SQ`. One multiplication; an interval
+    /// type overrides it, because the product of an interval with itself treats the two
+    /// factors as independent (`[−1, 1]·[−1, 1] = [−1, 1]`, not `[0, 1]`), and a sum of
+    /// such squares could then reach below zero under a square root.
+    #[inline(always)]
+    fn square(self) -> Self {
+        self * self
+    }
     /// Real power.
     fn powf(self, e: Self) -> Self;
     /// Absolute value (clears the sign bit).
@@ -63,6 +71,15 @@ pub trait Real:
     fn sign(self) -> Self;
     /// `self` with the sign of `sign`.
     fn copysign(self, sign: Self) -> Self;
+    /// The sign `s = copysign(1, x)` of a Householder reflection
+    /// `v = x + s ‖x‖ e₁` of the bridge's `D = Q R` (for `T = D⁻¹`) and projectors.
+    /// The reflection is correct with either sign, `s` only keeps `v` away from
+    /// cancellation, so an interval type may take one sign where `x`'s interval holds
+    /// zero (docs/MATH.md, "Certified switching bounds").
+    #[inline(always)]
+    fn reflection_sign(self) -> Self {
+        Self::from_f64(1.0).copysign(self)
+    }
     /// The smaller of two values; if one is NaN, the other (C's `fmin`).
     fn min(self, other: Self) -> Self;
     /// The larger of two values; if one is NaN, the other (C's `fmax`).

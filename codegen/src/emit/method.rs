@@ -229,7 +229,7 @@ fn op(op: Op, args: &[TokenStream], constants: &Constants) -> TokenStream {
         Op::Mul => quote!(#a * #b),
         Op::Div => quote!(#a / #b),
         Op::Neg => quote!(-#a),
-        Op::Square => quote!(#a * #a),
+        Op::Square => quote!(#a.square()),
         Op::Twice => quote!(#a + #a),
         Op::Reciprocal => {
             let one = constants.value(1.0);
@@ -247,6 +247,7 @@ fn op(op: Op, args: &[TokenStream], constants: &Constants) -> TokenStream {
         }
         Op::Sign => quote!(#a.sign()),
         Op::Copysign => quote!(#a.copysign(#b)),
+        Op::ReflectionSign => quote!(#a.reflection_sign()),
         Op::Min => quote!(#a.min(#b)),
         Op::Max => quote!(#a.max(#b)),
     }

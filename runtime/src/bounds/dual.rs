@@ -253,6 +253,14 @@ impl<R: Real> Real for Dual<R> {
         }
     }
 
+    /// `(x²)' = 2 x x'`, with the value's own tight square.
+    fn square(self) -> Self {
+        Self {
+            value: self.value.square(),
+            derivative: (self.value + self.value) * self.derivative,
+        }
+    }
+
     /// `(xⁿ)' = n xⁿ⁻¹ x'`; exactly 0 for `n = 0` (also at `x = 0`, where `x⁻¹` is not
     /// finite).
     fn powi(self, n: i32) -> Self {
@@ -302,6 +310,12 @@ impl<R: Real> Real for Dual<R> {
     /// which is `x' σ(s) sign(x)` for `x ≠ 0`. At `x = 0` the result is `±0` and the
     /// derivative 0 (a subgradient, as for `abs`). Where `s` may change sign the
     /// result jumps, and the derivative is unbounded as for [`Real::sign`].
+    /// The value's sign, with derivative zero: the formulas it enters do not depend on
+    /// which sign is taken ([`Real::reflection_sign`]), so they are smooth across `x = 0`.
+    fn reflection_sign(self) -> Self {
+        Self::constant(self.value.reflection_sign())
+    }
+
     fn copysign(self, sign: Self) -> Self {
         let value = self.value.copysign(sign.value);
         Self {
@@ -476,6 +490,19 @@ mod tests {
             assert!((exact.derivative - derivative(p)).abs() <= 1e-12 * derivative(p).abs());
             assert_derivative("composite", |t| f(constant(p) + t));
         }
+    }
+
+    #[test]
+    fn a_square_and_a_reflection_sign_have_their_derivatives() {
+        let at = |value: f64, derivative: f64| Dual { value, derivative };
+        assert_eq!(at(-3.0, 2.0).square(), at(9.0, -12.0));
+        assert_eq!(at(-3.0, 2.0).reflection_sign(), at(-1.0, 0.0));
+        let across = Dual {
+            value: Interval::new(-1.0, 2.0),
+            derivative: Interval::point(1.0),
+        }
+        .square();
+        assert_eq!(across.value.lo, 0.0);
     }
 
     #[test]

@@ -462,6 +462,11 @@ impl Real for Interval {
 
     /// By repeated multiplication with directed rounding (`f64::powi` is not
     /// correctly rounded); even powers through `|x|`, so `[−1, 1]²` is `[0, 1]`.
+    /// `x²` over the interval: `[0, max(lo², hi²)]` across zero, as [`Real::powi`].
+    fn square(self) -> Self {
+        self.powi(2)
+    }
+
     fn powi(self, n: i32) -> Self {
         if self.lo.is_nan() || self.hi.is_nan() {
             return Self::ENTIRE;
@@ -525,6 +530,18 @@ impl Real for Interval {
         } else {
             magnitude.hull(&-magnitude)
         }
+    }
+
+    /// One sign for the whole interval: its own where it excludes zero, else that of
+    /// its midpoint. Sound because each formula the sign enters is correct for either
+    /// sign ([`Real::reflection_sign`]); where the chosen sign cancels, a later
+    /// division by an interval holding zero makes the result unbounded.
+    fn reflection_sign(self) -> Self {
+        if self.lo.is_nan() || self.hi.is_nan() {
+            return Self::ENTIRE;
+        }
+        let positive = self.lo > 0.0 || (self.hi >= 0.0 && self.midpoint() >= 0.0);
+        Self::point(if positive { 1.0 } else { -1.0 })
     }
 
     fn min(self, other: Self) -> Self {
@@ -627,6 +644,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_square_across_zero_starts_at_zero() {
+        let x = Interval::new(-1.0, 2.0);
+        assert!(
+            (x * x).lo <= -2.0,
+            "a product treats its factors as independent"
+        );
+        let square = x.square();
+        assert!(square.lo == 0.0 && square.contains(4.0) && square.hi < 4.0 + 1e-12);
+        let negative = Interval::new(-3.0, -2.0).square();
+        assert!(negative.contains(4.0) && negative.contains(9.0) && negative.lo > 4.0 - 1e-12);
+    }
+
+    #[test]
+    fn a_reflection_sign_is_one_sign_for_the_whole_interval() {
+        let sign = |lo, hi| Interval::new(lo, hi).reflection_sign();
+        assert_eq!(sign(0.5, 2.0), Interval::point(1.0));
+        assert_eq!(sign(-2.0, -0.5), Interval::point(-1.0));
+        assert_eq!(sign(-1e-9, 2.0), Interval::point(1.0));
+        assert_eq!(sign(-2.0, 1e-9), Interval::point(-1.0));
+        assert_eq!(sign(0.0, 0.0), Interval::point(1.0));
+        assert_eq!(
+            Interval::new(f64::NAN, 1.0).reflection_sign(),
+            Interval::ENTIRE
+        );
     }
 
     #[test]
