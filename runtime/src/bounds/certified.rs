@@ -326,28 +326,93 @@ struct Parts<R, const N: usize, const P: usize> {
     transform: SMatrix<R, N, N>,
 }
 
-/// [`Parts`] at `q` with `q' = T [0; x2']`, over intervals or dual intervals.
-fn parts<R, Pl, const N: usize, const M: usize, const P: usize>(
+/// An enclosure of `T = D⁻¹` (eq. 8), `D = [J; ∂X2/∂q]`, over a box of `q`, or `None`
+/// where `D` is singular or too wide there: `J` is the generated Jacobian, `∂X2/∂q` the
+/// tangent's velocity map (`chart` at each unit velocity), and the inverse preconditioned
+/// Gauss elimination ([`Enclosing::solve`]). Not the generated `transform`: its
+/// Householder reflections chain `n − 1` interval divisions, whose overestimation grows
+/// with each (for the 6-joint arm, `T` is 10⁴ times wider than `q`, and unbounded for
+/// `|q| ≥ 10⁻³`; `docs/MATH.md`).
+fn transform_enclosure<R, Pl, const N: usize, const M: usize, const P: usize>(
     plant: &Pl,
-    nominal: &Pl,
     q: &SVector<R, N>,
-    x2_dot: &SVector<R, P>,
-    x2_ddot: &SVector<R, P>,
-) -> Parts<R, N, P>
+) -> Option<SMatrix<R, N, N>>
 where
     R: Enclosing,
     Pl: TransformedPlant<R, N, M, P>,
 {
-    let t = plant.transform(q);
+    let unit = |c: usize| SVector::<R, N>::from_fn(|i, _| R::from_f64(f64::from(u8::from(i == c))));
+    let jacobian = plant.jacobian(q);
+    let tangent: [SVector<R, P>; N] = core::array::from_fn(|c| plant.chart(q, &unit(c)).1);
+    let d = SMatrix::<R, N, N>::from_fn(|i, c| {
+        if i < M {
+            jacobian[(i, c)]
+        } else {
+            tangent[c][i - M]
+        }
+    });
+    R::solve(&d, &SMatrix::from_fn(|i, c| unit(c)[i]))
+}
+
+/// `M̄ = Tᵀ M T` and `F̄ = Tᵀ (F − M T Ḋq')` (eq. 10-12, `T' x' = −T Ḋ q'`) of `plant` at
+/// `q`, `q'`, from its `T`; `Ḋq' = [J'q'; (∂X2/∂q)' q']`, the tangent's part the
+/// derivative of `(∂X2/∂q) q'` along `q'` (`lifted`: the same plant over dual numbers).
+fn transformed<R, Pl, Lifted, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    lifted: &Lifted,
+    t: &SMatrix<R, N, N>,
+    q: &SVector<R, N>,
+    q_dot: &SVector<R, N>,
+) -> (SMatrix<R, N, N>, SVector<R, N>)
+where
+    R: Real,
+    Pl: TransformedPlant<R, N, M, P>,
+    Lifted: TransformedPlant<Dual<R>, N, M, P>,
+{
+    let constraint_drift = plant.jacobian_dot_qdot(q, q_dot);
+    let moving = SVector::<Dual<R>, N>::from_fn(|i, _| Dual {
+        value: q[i],
+        derivative: q_dot[i],
+    });
+    let tangent_drift = lifted.chart(&moving, &q_dot.map(Dual::constant)).1;
+    let drift = SVector::<R, N>::from_fn(|i, _| {
+        if i < M {
+            constraint_drift[i]
+        } else {
+            tangent_drift[i - M].derivative
+        }
+    });
+    let inertia = plant.inertia(q);
+    let t_t = t.transpose();
+    let moved = product(&inertia, &product(t, &drift));
+    let bias = plant.bias(q, q_dot);
+    (
+        product(&t_t, &product(&inertia, t)),
+        product(&t_t, &SVector::<R, N>::from_fn(|i, _| bias[i] - moved[i])),
+    )
+}
+
+/// [`Parts`] at `q` with `q' = T [0; x2']`, over intervals or dual intervals: `plant`
+/// and `nominal` with their twins over dual numbers, for the tangent's drift. `None`
+/// where `T` cannot be enclosed.
+fn parts<R, Pl, Lifted, const N: usize, const M: usize, const P: usize>(
+    [plant, nominal]: [&Pl; 2],
+    [lifted, lifted_nominal]: [&Lifted; 2],
+    q: &SVector<R, N>,
+    x2_dot: &SVector<R, P>,
+    x2_ddot: &SVector<R, P>,
+) -> Option<Parts<R, N, P>>
+where
+    R: Enclosing,
+    Pl: TransformedPlant<R, N, M, P>,
+    Lifted: TransformedPlant<Dual<R>, N, M, P>,
+{
+    let t = transform_enclosure::<R, _, N, M, P>(plant, q)?;
     let q_dot = product(&t, &lift::<R, N, M, P>(x2_dot));
-    let (inertia, bias) = (
-        plant.transformed_inertia(q),
-        plant.transformed_bias(q, &q_dot),
-    );
-    let (inertia0, bias0) = (
-        nominal.transformed_inertia(q),
-        nominal.transformed_bias(q, &q_dot),
-    );
+    let (inertia, bias) = transformed::<R, _, _, N, M, P>(plant, lifted, &t, q, &q_dot);
+    let t0 = transform_enclosure::<R, _, N, M, P>(nominal, q)?;
+    let (inertia0, bias0) =
+        transformed::<R, _, _, N, M, P>(nominal, lifted_nominal, &t0, q, &q_dot);
     let acceleration = lift::<R, N, M, P>(x2_ddot);
     let residual = SVector::<R, N>::from_fn(|i, _| {
         (0..N).fold(bias[i] - bias0[i], |sum, j| {
@@ -358,14 +423,14 @@ where
     let a = SMatrix::<R, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
     let a_t = a.transpose();
     let e2 = SMatrix::<R, P, N>::from_fn(|i, j| R::from_f64(if j == M + i { 1.0 } else { 0.0 }));
-    Parts {
+    Some(Parts {
         solutions: [
             R::solve(&product(&a_t, &a), &a_t),
             R::solve(&SMatrix::<R, P, P>::from_fn(|i, j| a[(M + i, j)]), &e2),
         ],
         residual,
         transform: t,
-    }
+    })
 }
 
 /// `W₀ = L r₀` of each kind, where `L` is known.
@@ -508,6 +573,8 @@ where
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
     Pl::Over<Dual<Interval>>:
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Pl::Over<Dual<Dual<Interval>>>:
+        TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
     Mo: Motion<N, P>,
 {
     let unbounded = vec![f64::INFINITY; 2 * P];
@@ -521,10 +588,22 @@ where
             return None;
         }
         let nominal = <Pl::Over<Interval>>::with_parameters(nominal_values.map(Interval::point));
-        Some((
-            q,
-            parts::<Interval, _, N, M, P>(&plant, &nominal, &q, &x2_dot, &x2_ddot),
-        ))
+        let lifted = [
+            <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(|k| {
+                Dual::constant(z[k])
+            })),
+            <Pl::Over<Dual<Interval>>>::with_parameters(
+                nominal_values.map(|v| Dual::constant(Interval::point(v))),
+            ),
+        ];
+        let parts = parts::<Interval, _, _, N, M, P>(
+            [&plant, &nominal],
+            [&lifted[0], &lifted[1]],
+            &q,
+            &x2_dot,
+            &x2_ddot,
+        )?;
+        Some((q, parts))
     };
     let Some((q, natural)) = at(coordinates, None) else {
         return (unbounded, None);
@@ -542,6 +621,9 @@ where
         let dual_nominal = <Pl::Over<Dual<Interval>>>::with_parameters(
             nominal_values.map(|v| Dual::constant(Interval::point(v))),
         );
+        let lifted_nominal = <Pl::Over<Dual<Dual<Interval>>>>::with_parameters(
+            nominal_values.map(|v| Dual::constant(Dual::constant(Interval::point(v)))),
+        );
         // ∂W₀/∂z_k over the box, per kind, for each non-degenerate dimension k.
         let mut derivatives: [Option<Slopes<P>>; 2] = [Some(Vec::new()), Some(Vec::new())];
         for (k, _) in coordinates.iter().enumerate().filter(|(_, z)| z.hi > z.lo) {
@@ -554,13 +636,18 @@ where
                 <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(|j| z_dual[j]));
             let [x2, x2_dot, x2_ddot] = motion.state::<Dual<Interval>>(&z_dual[K..]);
             let q_dual = moving_manifold_point(&plant, &q, &x2, &t);
-            let rates = w0(&parts::<Dual<Interval>, _, N, M, P>(
-                &plant,
-                &dual_nominal,
+            let lifted =
+                <Pl::Over<Dual<Dual<Interval>>>>::with_parameters(core::array::from_fn(|j| {
+                    Dual::constant(z_dual[j])
+                }));
+            let rates = parts::<Dual<Interval>, _, _, N, M, P>(
+                [&plant, &dual_nominal],
+                [&lifted, &lifted_nominal],
                 &q_dual,
                 &x2_dot,
                 &x2_ddot,
-            ));
+            )
+            .map_or([None, None], |parts| w0(&parts));
             for (found, rate) in derivatives.iter_mut().zip(rates) {
                 *found = match (found.take(), rate) {
                     (Some(mut found), Some(rate)) => {
@@ -659,6 +746,8 @@ where
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
     Pl::Over<Dual<Interval>>:
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Pl::Over<Dual<Dual<Interval>>>:
+        TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
     Mo: Motion<N, P>,
 {
     let () = <Pl as TransformedPlant<f64, N, M, P>>::SIZES_AGREE;
@@ -743,6 +832,8 @@ where
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
     Pl::Over<Dual<Interval>>:
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Pl::Over<Dual<Dual<Interval>>>:
+        TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
 {
     certify(nominal, parameters, motion, certification)
 }
@@ -773,6 +864,8 @@ where
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
     Pl::Over<Dual<Interval>>:
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Pl::Over<Dual<Dual<Interval>>>:
+        TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
 {
     certify(nominal, parameters, motion, certification)
 }
