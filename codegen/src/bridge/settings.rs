@@ -27,6 +27,10 @@ pub struct Settings {
     /// (default [`DEFAULT_MAX_OPERATIONS`]); a larger one is a compile error rather
     /// than megabytes of emitted code.
     pub max_operations: usize,
+    /// The `VSC_*` variables whose values could not be read, each as the message that
+    /// names it and the expected form; deriving with any is an error, never a silent
+    /// default.
+    pub invalid: Vec<String>,
 }
 
 /// The default instruction budget of one generated function (`VSC_MAX_OPERATIONS`).
@@ -48,18 +52,57 @@ impl Settings {
     /// (Linux and other Unix), `HOME/Library/Caches` (macOS), `LOCALAPPDATA`
     /// (Windows), and falls back to the target directory without one.
     pub fn from_lookup(lookup: impl Fn(&str) -> Option<std::ffi::OsString>) -> Settings {
-        let flag = |name: &str| lookup(name).is_some_and(|v| !v.is_empty() && v != "0");
+        let mut invalid = Vec::new();
+        let mut flag = |name: &str, meaning: &str| {
+            let value = lookup(name)?;
+            match value
+                .to_str()
+                .map(|v| v.trim().to_ascii_lowercase())
+                .as_deref()
+            {
+                Some("" | "0" | "false" | "no" | "off") => Some(false),
+                Some("1" | "true" | "yes" | "on") => Some(true),
+                _ => {
+                    invalid.push(format!(
+                        "`{name}={}` is not understood: set `{name}=1` to {meaning}, or `{name}=0` (or unset it) for the default",
+                        value.to_string_lossy()
+                    ));
+                    None
+                }
+            }
+        };
+        let offline = flag("VSC_OFFLINE", "never install CasADi").unwrap_or(false);
+        let no_cache = flag("VSC_NO_CACHE", "derive afresh on every expansion").unwrap_or(false);
+        let mut count = |name: &str, unit: &str, default: u64| -> u64 {
+            let Some(value) = lookup(name) else {
+                return default;
+            };
+            match value.to_str().map(|v| v.trim().parse::<u64>()) {
+                Some(Ok(n)) if n > 0 => n,
+                _ => {
+                    invalid.push(format!(
+                        "`{name}={}` is not a whole number of {unit} greater than 0: set it to one, such as `{name}={}`, or unset it for the default ({default})",
+                        value.to_string_lossy(),
+                        default.saturating_mul(2)
+                    ));
+                    default
+                }
+            }
+        };
+        let timeout = count("VSC_TIMEOUT", "seconds", 300);
+        let max_operations = count(
+            "VSC_MAX_OPERATIONS",
+            "operations",
+            DEFAULT_MAX_OPERATIONS as u64,
+        );
         let cache_dir = lookup("VSC_CACHE_DIR")
             .filter(|v| !v.is_empty())
             .map(PathBuf::from);
-        let timeout = lookup("VSC_TIMEOUT")
-            .and_then(|v| v.to_str().and_then(|s| s.trim().parse::<u64>().ok()))
-            .unwrap_or(300);
         Settings {
             python: lookup("VSC_PYTHON")
                 .filter(|v| !v.is_empty())
                 .map(PathBuf::from),
-            offline: flag("VSC_OFFLINE"),
+            offline,
             cache_dir: cache_dir.clone().unwrap_or_else(default_cache_dir),
             venv_dir: match cache_dir {
                 Some(dir) => dir.join("venv"),
@@ -69,10 +112,9 @@ impl Settings {
                 ),
             },
             timeout: Duration::from_secs(timeout),
-            use_cache: !flag("VSC_NO_CACHE"),
-            max_operations: lookup("VSC_MAX_OPERATIONS")
-                .and_then(|v| v.to_str().and_then(|s| s.trim().parse::<usize>().ok()))
-                .unwrap_or(DEFAULT_MAX_OPERATIONS),
+            use_cache: !no_cache,
+            max_operations: usize::try_from(max_operations).unwrap_or(usize::MAX),
+            invalid,
         }
     }
 }
@@ -200,5 +242,38 @@ mod tests {
         assert!(!defaults.offline);
         assert_eq!(defaults.timeout, Duration::from_secs(300));
         assert_eq!(defaults.max_operations, DEFAULT_MAX_OPERATIONS);
+        assert!(defaults.invalid.is_empty());
+    }
+
+    #[test]
+    fn unreadable_values_are_named_with_the_expected_form() {
+        let settings = Settings::from_lookup(|name| match name {
+            "VSC_TIMEOUT" => Some("abc".into()),
+            "VSC_MAX_OPERATIONS" => Some("lots".into()),
+            "VSC_OFFLINE" => Some("sometimes".into()),
+            "VSC_NO_CACHE" => Some("true".into()),
+            _ => None,
+        });
+        let [offline, timeout, operations] = settings.invalid.as_slice() else {
+            panic!("three values are invalid: {:?}", settings.invalid);
+        };
+        assert!(
+            offline.starts_with("`VSC_OFFLINE=sometimes` is not understood: set `VSC_OFFLINE=1`"),
+            "{offline}"
+        );
+        assert!(
+            timeout.starts_with("`VSC_TIMEOUT=abc` is not a whole number of seconds"),
+            "{timeout}"
+        );
+        assert!(
+            operations.starts_with("`VSC_MAX_OPERATIONS=lots` is not a whole number of operations"),
+            "{operations}"
+        );
+        assert!(!settings.use_cache, "`true` is a yes");
+        for zero in ["0", "-5", "1.5", " "] {
+            let settings =
+                Settings::from_lookup(|name| (name == "VSC_TIMEOUT").then(|| zero.into()));
+            assert_eq!(settings.invalid.len(), 1, "VSC_TIMEOUT={zero:?}");
+        }
     }
 }
