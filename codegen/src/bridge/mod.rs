@@ -67,8 +67,41 @@ pub enum BridgeError {
         /// The limit, in seconds.
         seconds: u64,
     },
-    /// The script's answer is not valid protocol JSON.
-    BadResponse(String),
+    /// The script's answer is not valid protocol JSON, from an interpreter that runs
+    /// Python 3.
+    BadResponse {
+        /// The interpreter.
+        python: String,
+        /// What it wrote and why that is not a response.
+        detail: String,
+    },
+    /// The interpreter ran the script but is not Python 3 (`/bin/true`, `/bin/sh`).
+    NotPython {
+        /// How it was chosen, as for [`BridgeError::NoInterpreter`].
+        chosen: String,
+        /// What it did instead of answering, e.g. "exited with status 0 without
+        /// answering the vsc protocol (it wrote nothing to stdout)".
+        did: String,
+    },
+    /// The interpreter `VSC_PYTHON` names has no usable CasADi.
+    ChosenLacksCasadi {
+        /// The interpreter.
+        python: String,
+        /// What the script said.
+        detail: String,
+    },
+    /// vsc's private environment is broken and `VSC_OFFLINE=1` forbids rebuilding it.
+    BrokenVenv {
+        /// Its directory.
+        venv: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A cache entry failed its integrity check and `VSC_OFFLINE=1` forbids deriving it
+    /// again.
+    CorruptCache(cache::Corrupt),
+    /// `VSC_*` variables whose values vsc cannot read, each as the message that says so.
+    InvalidSettings(Vec<String>),
     /// Reading or writing vsc's cache directory failed.
     Io {
         /// What was being done.
@@ -116,10 +149,27 @@ impl fmt::Display for BridgeError {
                 f,
                 "`{command}` did not finish within {seconds} s; raise the limit with VSC_TIMEOUT=<seconds>"
             ),
-            BridgeError::BadResponse(detail) => write!(
+            BridgeError::BadResponse { python, detail } => write!(
                 f,
-                "the CasADi bridge answered with something vsc cannot read ({detail}); this is a bug in vsc, please report it"
+                "`{python}` ran the CasADi bridge script but answered something that is not the vsc protocol ({detail}); if that interpreter prints to stdout when it starts (sitecustomize, usercustomize), make it stop, otherwise this is a bug in vsc, please report it"
             ),
+            BridgeError::NotPython { chosen, did } => write!(
+                f,
+                "{chosen} {did}, and it does not run Python 3 code; set VSC_PYTHON to a Python 3 interpreter, e.g. `VSC_PYTHON=/usr/bin/python3 cargo build`, or unset it to use `python3`"
+            ),
+            BridgeError::ChosenLacksCasadi { python, detail } => write!(
+                f,
+                "`VSC_PYTHON={python}` has no usable CasADi {CASADI_VERSION}; install it into that interpreter (`{python} -m pip install casadi=={CASADI_VERSION}`), or unset VSC_PYTHON to let vsc install it into its private environment:\n{detail}"
+            ),
+            BridgeError::BrokenVenv { venv, reason } => write!(
+                f,
+                "vsc's private environment {venv} is broken ({reason}) and VSC_OFFLINE=1 forbids rebuilding it; unset VSC_OFFLINE to have vsc rebuild it, or set VSC_PYTHON to an interpreter that has CasADi {CASADI_VERSION}"
+            ),
+            BridgeError::CorruptCache(corrupt) => write!(
+                f,
+                "{corrupt}, and VSC_OFFLINE=1 forbids deriving it again; delete the file and build once without VSC_OFFLINE=1, or restore the derivation cache from a good copy"
+            ),
+            BridgeError::InvalidSettings(messages) => write!(f, "{}", messages.join("\n")),
             BridgeError::Io { action, error } => write!(
                 f,
                 "vsc could not {action} ({error}); set VSC_CACHE_DIR to a writable directory"
@@ -137,7 +187,7 @@ impl std::error::Error for BridgeError {}
 ///
 /// Every way running Python can fail, each as a [`BridgeError`] that says how to fix it.
 pub fn derive(request: &Request, settings: &Settings) -> Result<Response, BridgeError> {
-    parse(&respond(request, settings)?)
+    Ok(respond(request, settings)?.1)
 }
 
 /// Derives what `request` asks for, as [`derive`] does, and also returns the response's
@@ -157,34 +207,54 @@ pub fn derive_with_c_source(
         #[serde(default)]
         c_source: Option<String>,
     }
-    let text = respond(request, settings)?;
-    let response = parse(&text)?;
-    let c: CSource =
-        serde_json::from_str(&text).map_err(|e| BridgeError::BadResponse(e.to_string()))?;
+    let (text, response) = respond(request, settings)?;
+    let c: CSource = serde_json::from_str(&text).map_err(|e| BridgeError::BadResponse {
+        python: "the derivation".into(),
+        detail: e.to_string(),
+    })?;
     Ok((response, c.c_source))
 }
 
-/// The response text for `request`, from the cache or from a run of the bridge script
-/// (checked to parse before it is cached).
-fn respond(request: &Request, settings: &Settings) -> Result<String, BridgeError> {
+/// The response for `request`, as text and parsed, from the cache or from a run of
+/// the bridge script.
+///
+/// A cache entry that fails its integrity check, or does not parse, is named in a
+/// one-line warning on stderr (which cargo shows, as it shows the install notice),
+/// discarded and derived again; with `VSC_OFFLINE=1` it is an error instead.
+fn respond(request: &Request, settings: &Settings) -> Result<(String, Response), BridgeError> {
+    if !settings.invalid.is_empty() {
+        return Err(BridgeError::InvalidSettings(settings.invalid.clone()));
+    }
     let text = serde_json::to_string(request)
         .expect("a request serializes: its maps have string keys and nothing else can fail");
     let key = cache::key(&text);
-    if let Some(response) = settings
-        .use_cache
-        .then(|| cache::load(&settings.cache_dir, &key))
-        .flatten()
-    {
-        return Ok(response);
-    }
-    let response = python::run_bridge(&text, settings)?;
-    parse(&response)?;
     if settings.use_cache {
-        cache::store(&settings.cache_dir, &key, &response)?;
+        let cached = cache::load(&settings.cache_dir, &key).and_then(|entry| {
+            entry
+                .map(
+                    |(path, text)| match serde_json::from_str::<Response>(&text) {
+                        Ok(response) => Ok((text, response)),
+                        Err(error) => Err(cache::Corrupt {
+                            path,
+                            reason: format!("it does not parse: {error}"),
+                        }),
+                    },
+                )
+                .transpose()
+        });
+        match cached {
+            Ok(Some(hit)) => return Ok(hit),
+            Ok(None) => {}
+            Err(corrupt) if settings.offline => return Err(BridgeError::CorruptCache(corrupt)),
+            Err(corrupt) => {
+                eprintln!("vsc: warning: {corrupt}; discarding it and deriving it again");
+                cache::discard(&corrupt);
+            }
+        }
     }
-    Ok(response)
-}
-
-fn parse(text: &str) -> Result<Response, BridgeError> {
-    serde_json::from_str(text).map_err(|e| BridgeError::BadResponse(e.to_string()))
+    let (text, response) = python::run_bridge(&text, settings)?;
+    if settings.use_cache {
+        cache::store(&settings.cache_dir, &key, &text)?;
+    }
+    Ok((text, response))
 }
