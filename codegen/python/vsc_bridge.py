@@ -1,3 +1,9 @@
+''':'
+echo 'vsc_bridge.py is a Python 3 script, not a shell script: set VSC_PYTHON to a Python 3 interpreter' >&2; exit 2
+'''
+# The lines above are a string to Python and, to a shell run on this file by mistake
+# (VSC_PYTHON=/bin/sh), the no-op `:` and an exit, before it executes the backquoted
+# words below as commands.
 """CasADi bridge of vsc-codegen: derive a constrained plant's functions symbolically.
 
 vsc-codegen runs this script at build time with one JSON request on stdin and reads
