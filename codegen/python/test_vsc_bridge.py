@@ -1280,6 +1280,14 @@ class Process(unittest.TestCase):
         self.assertEqual(res.returncode, 3)
         self.assertIn("casadi", res.stderr.decode())
 
+    def test_a_shell_run_on_the_script_exits_at_once(self):
+        # VSC_PYTHON=/bin/sh: the shell must not execute the docstring's backquotes.
+        res = subprocess.run(["/bin/sh", str(SCRIPT)], input=b"x" * 200_000, capture_output=True, timeout=30)
+        self.assertEqual(res.returncode, 2)
+        self.assertEqual(res.stderr.decode().strip(), "vsc_bridge.py is a Python 3 script, not a shell script: "
+                         "set VSC_PYTHON to a Python 3 interpreter")
+        self.assertEqual(res.stdout, b"")
+
     def test_wrong_version_exit_4(self):
         with tempfile.TemporaryDirectory() as fake:
             pathlib.Path(fake, "casadi.py").write_text('__version__ = "3.6.0"\n')
