@@ -228,7 +228,7 @@ fn interpreters_that_are_not_python_are_named_with_what_they_did() {
         ),
         (
             PathBuf::from("/bin/sh"),
-            "exited with status 2 without answering the vsc protocol (it wrote nothing to stdout; its stderr ends:\n    vsc_bridge.py is a Python 3 script, not a shell script",
+            "exited with status 2 without answering the vsc protocol (it wrote nothing to stdout)",
         ),
         (
             garbage.clone(),
@@ -249,6 +249,11 @@ fn interpreters_that_are_not_python_are_named_with_what_they_did() {
         );
         assert!(!message.contains("bug in vsc"), "{message}");
     }
+    let message = large_error_of(&settings(Some("/bin/sh".into()), dir.join("cache")));
+    assert!(
+        message.ends_with("or unset it to use `python3`; its stderr ends:\n    vsc_bridge.py is a Python 3 script, not a shell script: set VSC_PYTHON to a Python 3 interpreter"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -410,6 +415,23 @@ fn a_corrupt_cache_entry_is_derived_again_and_offline_is_an_error_naming_it() {
             "{case}: the entry is derived again and stored"
         );
     }
+    // An entry that cannot be read at all: a directory in its place.
+    std::fs::remove_file(&entry).unwrap();
+    std::fs::create_dir(&entry).unwrap();
+    let message = error_of(&offline);
+    assert!(
+        message.starts_with(&format!(
+            "the cached derivation {} is corrupt (it cannot be read: ",
+            entry.display()
+        )),
+        "{message}"
+    );
+    let again = vsc_codegen::generate(&spec(), &good).expect("derived again");
+    assert!(
+        again.to_string() == expected,
+        "unreadable: the code differs"
+    );
+    assert_eq!(std::fs::read_to_string(&entry).unwrap(), original);
 }
 
 /// Runs `vsc-expand` on the slider in `dir` as a build would run the macro: with only

@@ -118,9 +118,12 @@ fn check(bytes: &[u8]) -> Result<String, String> {
     String::from_utf8(body.to_vec()).map_err(|_| "it is not UTF-8".into())
 }
 
-/// Removes a corrupt entry, if it can be removed; the next store replaces it anyway.
+/// Removes a corrupt entry (a file, or a directory in its place), if it can be removed;
+/// the next store replaces a file anyway.
 pub fn discard(corrupt: &Corrupt) {
-    let _ = fs::remove_file(&corrupt.path);
+    if fs::remove_file(&corrupt.path).is_err() {
+        let _ = fs::remove_dir_all(&corrupt.path);
+    }
 }
 
 /// Stores `response` under `key` with its checksum, atomically (write a temporary

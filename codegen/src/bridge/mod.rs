@@ -82,6 +82,8 @@ pub enum BridgeError {
         /// What it did instead of answering, e.g. "exited with status 0 without
         /// answering the vsc protocol (it wrote nothing to stdout)".
         did: String,
+        /// The tail of its stderr, empty if it wrote none.
+        stderr_tail: String,
     },
     /// The interpreter `VSC_PYTHON` names has no usable CasADi.
     ChosenLacksCasadi {
@@ -153,10 +155,21 @@ impl fmt::Display for BridgeError {
                 f,
                 "`{python}` ran the CasADi bridge script but answered something that is not the vsc protocol ({detail}); if that interpreter prints to stdout when it starts (sitecustomize, usercustomize), make it stop, otherwise this is a bug in vsc, please report it"
             ),
-            BridgeError::NotPython { chosen, did } => write!(
-                f,
-                "{chosen} {did}, and it does not run Python 3 code; set VSC_PYTHON to a Python 3 interpreter, e.g. `VSC_PYTHON=/usr/bin/python3 cargo build`, or unset it to use `python3`"
-            ),
+            BridgeError::NotPython {
+                chosen,
+                did,
+                stderr_tail,
+            } => {
+                write!(
+                    f,
+                    "{chosen} {did}, and it does not run Python 3 code; set VSC_PYTHON to a Python 3 interpreter, e.g. `VSC_PYTHON=/usr/bin/python3 cargo build`, or unset it to use `python3`"
+                )?;
+                if stderr_tail.trim().is_empty() {
+                    Ok(())
+                } else {
+                    write!(f, "; its stderr ends:\n{stderr_tail}")
+                }
+            }
             BridgeError::ChosenLacksCasadi { python, detail } => write!(
                 f,
                 "`VSC_PYTHON={python}` has no usable CasADi {CASADI_VERSION}; install it into that interpreter (`{python} -m pip install casadi=={CASADI_VERSION}`), or unset VSC_PYTHON to let vsc install it into its private environment:\n{detail}"

@@ -362,6 +362,7 @@ fn run(
                     "exited with status 0 without answering the vsc protocol ({})",
                     quote_output(&finished.stdout)
                 ),
+                stderr_tail: tail(&finished.stderr),
             }),
         };
     }
@@ -381,18 +382,14 @@ fn run(
             stderr_tail: tail(&finished.stderr),
         })
     } else {
-        let stderr = if finished.stderr.trim().is_empty() {
-            String::new()
-        } else {
-            format!("; its stderr ends:\n{}\n", tail(&finished.stderr))
-        };
         Err(BridgeError::NotPython {
             chosen: chosen.to_string(),
             did: format!(
-                "{} without answering the vsc protocol ({}{stderr})",
+                "{} without answering the vsc protocol ({})",
                 describe(finished.status),
                 quote_output(&finished.stdout),
             ),
+            stderr_tail: tail(&finished.stderr),
         })
     }
 }
