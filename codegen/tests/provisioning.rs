@@ -500,8 +500,10 @@ fn the_warning_for_a_corrupt_entry_is_one_line_naming_it() {
 /// A directory with a `python3` that has no CasADi and whose `-m venv` makes a fake
 /// environment: its `python` is `real` (which has CasADi) except for `-m pip`, which
 /// runs `pip` of this directory: it installs nothing and succeeds, or, while a file
-/// `pip-hangs` is there, hangs as if downloading, writing into the environment from a
-/// background process (at most a minute), with the pids in `pip.pid` and `writer.pid`.
+/// `pip-hangs` is there, unpacks 2 000 files into the environment and hangs, while a
+/// background process goes on adding files there every few milliseconds (for at most
+/// a minute), as a real pip unpacking CasADi does; the pids are in `pip.pid` and
+/// `writer.pid`.
 fn fake_bin(dir: &Path, real: &Path) -> PathBuf {
     let bin = dir.join("bin");
     std::fs::create_dir_all(&bin).unwrap();
@@ -523,7 +525,9 @@ esac
     let pip = format!(
         r#"#!/bin/sh
 if [ -e {bin_s}/pip-hangs ]; then
-    (i=0; while [ $i -lt 6000 ]; do i=$((i+1)); : > "$1/file.$i"; sleep 0.01; done) </dev/null >/dev/null 2>&1 &
+    mkdir -p "$1/lib/site-packages"
+    i=0; while [ $i -lt 2000 ]; do i=$((i+1)); : > "$1/lib/site-packages/unpacked.$i"; done
+    (while [ $i -lt 20000 ]; do i=$((i+1)); : > "$1/lib/site-packages/unpacked.$i"; sleep 0.003; done) </dev/null >/dev/null 2>&1 &
     echo $! > {bin_s}/writer.pid
     echo $$ > {bin_s}/pip.pid
     exec sleep 60 </dev/null >/dev/null 2>&1
