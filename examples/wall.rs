@@ -118,7 +118,7 @@ const ERROR: f64 = 0.02;
 const ERROR_RATE: f64 = 0.1;
 /// The joint speeds the friction bound assumes, rad/s: |F_eq,i| ≤ b_i · SPEED + f_i.
 const SPEED: f64 = 1.0;
-/// The boxes examined for Ŵ: enough for a bound within about 20 % of the supremum in a
+/// The boxes examined for Ŵ: enough for a bound within about 4 % of the supremum in a
 /// few seconds; a larger budget tightens it (the bound holds whatever the budget).
 const BUDGET: usize = 20_000;
 
