@@ -28,8 +28,10 @@ use crate::Real;
 
 /// A value and its derivative along one direction.
 ///
-/// As a [`Real`], it is forward-mode automatic differentiation (see the [module
-/// documentation](self)). Equality compares both parts; the order compares values only.
+/// As a [`Real`], it is forward-mode automatic differentiation, with the derivative
+/// of a jump (`sign`, `copysign`, atan2's cut) unbounded over an interval that crosses
+/// it (`docs/MATH.md`, "Certified switching bounds"). Equality compares both parts; the
+/// order compares values only.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Dual<R> {
     /// The value.

@@ -46,8 +46,9 @@ pub const LIBM_ULPS: u32 = 3;
 
 /// A closed interval `[lo, hi]`; `lo = hi` fixes a coordinate.
 ///
-/// As a [`Real`], it is interval arithmetic with outward rounding (see the [module
-/// documentation](self)).
+/// As a [`Real`], it is interval arithmetic with outward rounding, where anything
+/// unbounded or undefined on part of the interval gives the whole line
+/// (`docs/MATH.md`, "Certified switching bounds").
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Interval {
     /// The lower end.

@@ -197,9 +197,12 @@ impl<Pl, const N: usize, const M: usize, const P: usize> Ctc<f64, N, M, P> for R
 where
     Pl: RawTangent<N, M, P> + ?Sized,
 {
-    /// `u = Dᵀ (Tᵀ u)` with eq. (59),
-    /// `Tᵀ u = M̄⁰ E2ᵀ [x2d'' + G_v ∘ (x2d' − x2') + G_d ∘ (x2d − x2)] − E1ᵀ λ_d + F̄⁰
-    /// + E1ᵀ G_f (λ − λ_d)`.
+    /// `u = Dᵀ (Tᵀ u)` with eq. (59):
+    ///
+    /// ```text
+    /// Tᵀ u = M̄⁰ E2ᵀ [x2d'' + G_v ∘ (x2d' − x2') + G_d ∘ (x2d − x2)] − E1ᵀ λ_d + F̄⁰
+    ///        + E1ᵀ G_f (λ − λ_d)
+    /// ```
     ///
     /// # Panics
     ///
