@@ -11,6 +11,7 @@
 //! `K` parameters ([`Parameters`], `bounds`) and `L` the length of a reference
 //! ([`ReferenceSample`], [`Trajectory`]: `N` for joint references, `P` for free ones).
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![deny(missing_docs)]
 
 #[cfg(feature = "std")]
