@@ -12,6 +12,7 @@ use syn::Error;
 use crate::errors::Errors;
 use crate::items;
 use crate::spec::{Dynamics, Entry, Expr, FieldName, PlantSpec};
+use crate::stack;
 
 /// What a declared name stands for.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -39,6 +40,19 @@ impl Kind {
 
 /// Reports every problem of `spec`, or nothing.
 pub fn check(spec: &PlantSpec) -> Result<(), Error> {
+    // Before anything walks the trees: the stack has room for at most this many nodes
+    // (stack.rs). Only a spec built by a program gets here with more.
+    let nodes = stack::node_count(spec);
+    if nodes > stack::MAX_TOKENS {
+        return Err(Error::new(
+            spec.name.span(),
+            format!(
+                "the expressions of `{}` have {nodes} nodes, more than the {} a plant may have; declare simpler expressions",
+                spec.name,
+                stack::MAX_TOKENS
+            ),
+        ));
+    }
     let mut errors = Errors::default();
     let mut names = declared_names(spec, &mut errors);
     check_definitions(spec, &mut names, &mut errors);

@@ -21,6 +21,7 @@ pub(crate) mod functions;
 pub(crate) mod items;
 mod parse;
 pub mod spec;
+mod stack;
 pub(crate) mod tape;
 mod urdf;
 
@@ -30,6 +31,7 @@ use syn::Error;
 pub use bridge::{DEFAULT_MAX_OPERATIONS, Settings, VARIABLES};
 pub use items::Item;
 pub use spec::PlantSpec;
+pub use stack::MAX_TOKENS;
 pub use tape::Program;
 
 use crate::bridge::{Diagnostic, Response};
@@ -39,10 +41,11 @@ use crate::spec::FieldName;
 
 /// Expands the tokens inside `plant! { ... }` with the settings of the environment.
 pub fn expand(input: TokenStream) -> TokenStream {
-    let mut tokens = match syn::parse2::<PlantSpec>(input) {
+    let size = stack::token_count(&input);
+    let mut tokens = stack::with_room(size, || match parse(input) {
         Ok(spec) => expand_spec(&spec, &Settings::from_env()),
         Err(error) => error.into_compile_error(),
-    };
+    });
     tokens.extend(tracked_environment());
     tokens
 }
@@ -63,6 +66,11 @@ fn tracked_environment() -> TokenStream {
 /// Expands a spec: the generated items, or compile errors at the spans at fault
 /// together with the plant's struct, so that code using it still type-checks.
 pub fn expand_spec(spec: &PlantSpec, settings: &Settings) -> TokenStream {
+    stack::with_room(stack::node_count(spec), || expand_checked(spec, settings))
+}
+
+/// [`expand_spec`] on a stack with room for `spec`.
+fn expand_checked(spec: &PlantSpec, settings: &Settings) -> TokenStream {
     match generate(spec, settings) {
         Ok(tokens) => tokens,
         Err(error) => {
@@ -84,9 +92,22 @@ pub fn expand_spec(spec: &PlantSpec, settings: &Settings) -> TokenStream {
 ///
 /// # Errors
 ///
-/// A syntax error at its span.
+/// A syntax error at its span, or a declaration of more than [`MAX_TOKENS`] tokens.
 pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
-    syn::parse2(input)
+    let size = stack::token_count(&input);
+    if size > MAX_TOKENS {
+        return Err(Error::new(
+            input
+                .into_iter()
+                .next()
+                .map_or_else(proc_macro2::Span::call_site, |t| t.span()),
+            format!(
+                "this declaration has {size} tokens, more than the {MAX_TOKENS} a `plant!` may have; \
+                 split the plant, or move large subexpressions into `definitions` used more than once"
+            ),
+        ));
+    }
+    stack::with_room(size, || syn::parse2(input))
 }
 
 /// Runs the whole pipeline on `spec`.
@@ -95,8 +116,10 @@ pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
 ///
 /// As [`derive`](fn@derive).
 pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStream> {
-    let programs = derive(spec, settings)?;
-    Ok(emit::plant(&spec.inlined(), &programs))
+    stack::with_room(stack::node_count(spec), || {
+        let programs = derive(spec, settings)?;
+        Ok(emit::plant(&spec.inlined(), &programs))
+    })
 }
 
 /// Checks the declaration itself (names, shapes, which fields may use velocities),
@@ -106,7 +129,7 @@ pub fn generate(spec: &PlantSpec, settings: &Settings) -> syn::Result<TokenStrea
 ///
 /// Every problem, each at its span.
 pub fn check(spec: &PlantSpec) -> syn::Result<()> {
-    check::check(spec)
+    stack::with_room(stack::node_count(spec), || check::check(spec))
 }
 
 /// The names of the items a plant gets (its methods, which are also the CasADi
@@ -118,7 +141,9 @@ pub fn item_names(tangent: bool) -> impl Iterator<Item = &'static str> {
 
 /// The plant's Rust from its derived programs: the second half of [`generate`].
 pub fn emit(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
-    emit::plant(&spec.inlined(), programs)
+    stack::with_room(stack::node_count(spec), || {
+        emit::plant(&spec.inlined(), programs)
+    })
 }
 
 /// The length of the formatted source of one generated method, for size reports.
@@ -141,6 +166,14 @@ pub fn parameter_only_statements(item: &Item, program: &Program) -> usize {
 /// every function whose straight-line program is longer than
 /// [`Settings::max_operations`] (at the struct's name, see [`budget`]).
 pub fn derive(
+    spec: &PlantSpec,
+    settings: &Settings,
+) -> syn::Result<Vec<(&'static Item, tape::Program)>> {
+    stack::with_room(stack::node_count(spec), || derive_checked(spec, settings))
+}
+
+/// [`derive`] on a stack with room for `spec`.
+fn derive_checked(
     spec: &PlantSpec,
     settings: &Settings,
 ) -> syn::Result<Vec<(&'static Item, tape::Program)>> {
@@ -206,6 +239,12 @@ pub fn budget(
 /// As [`derive`](fn@derive).
 #[cfg(feature = "bench")]
 pub fn casadi_c_source(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
+    stack::with_room(stack::node_count(spec), || c_source_checked(spec, settings))
+}
+
+/// [`casadi_c_source`] on a stack with room for `spec`.
+#[cfg(feature = "bench")]
+fn c_source_checked(spec: &PlantSpec, settings: &Settings) -> syn::Result<String> {
     check::check(spec)?;
     let spec = &spec.inlined();
     let items: Vec<&Item> = items::for_plant(spec.tangent.is_some()).collect();

@@ -229,6 +229,48 @@ impl Expr {
 }
 
 impl Expr {
+    /// Calls `visit` on each direct subexpression, in order.
+    pub fn for_each_child<'a>(&'a self, mut visit: impl FnMut(&'a Expr)) {
+        match self {
+            Expr::Literal(_) | Expr::Name(_) | Expr::Frame(..) => {}
+            Expr::Neg(a) | Expr::Powi(a, _) => visit(a),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                visit(a);
+                visit(b);
+            }
+            Expr::Call(_, args) => args.iter().for_each(visit),
+        }
+    }
+
+    /// Moves the direct subexpressions out into `into`, leaving literals in their place.
+    fn take_children(&mut self, into: &mut Vec<Expr>) {
+        let mut take =
+            |a: &mut Box<Expr>| into.push(std::mem::replace(&mut **a, Expr::Literal(0.0)));
+        match self {
+            Expr::Literal(_) | Expr::Name(_) | Expr::Frame(..) => {}
+            Expr::Neg(a) | Expr::Powi(a, _) => take(a),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                take(a);
+                take(b);
+            }
+            Expr::Call(_, args) => into.append(args),
+        }
+    }
+}
+
+/// Dropping without recursion: a chain `a + b + ...` is a tree as deep as it has terms,
+/// and the drop the compiler derives would take a stack frame per level.
+impl Drop for Expr {
+    fn drop(&mut self) {
+        let mut pending = Vec::new();
+        self.take_children(&mut pending);
+        while let Some(mut expr) = pending.pop() {
+            expr.take_children(&mut pending);
+        }
+    }
+}
+
+impl Expr {
     /// Calls `visit` on every frame the expression uses (`link.x`, ...), in order of
     /// appearance.
     pub fn for_each_frame<'a>(&'a self, visit: &mut impl FnMut(&'a Ident, FrameComponent)) {

@@ -249,9 +249,12 @@ fn raw_robot(
 /// The body of a raw function returning the one expression `entry`.
 fn raw_scalar(spec: &PlantSpec, entry: &Entry, with_velocities: bool) -> TokenStream {
     let bindings = raw_bindings(spec, &[entry], with_velocities);
-    let value = raw_expr(&entry.expr, spec.dynamics.robot());
+    let mut writer = Writer::new(spec.dynamics.robot(), 0);
+    let value = writer.expr(&entry.expr);
+    let lets = writer.lets;
     quote! {
         #bindings
+        #lets
         #value
     }
 }
@@ -276,13 +279,16 @@ pub(super) fn raw_vector(
 /// names only: an operator inside an array literal whose tokens span several lines
 /// (as the macro call site does) trips clippy's `possible_missing_comma`.
 fn raw_entries(spec: &PlantSpec, entries: &[&Entry]) -> (TokenStream, Vec<Ident>) {
-    let robot = spec.dynamics.robot();
     let names: Vec<Ident> = (0..entries.len()).map(temp).collect();
-    let values = entries.iter().zip(&names).map(|(entry, name)| {
-        let value = raw_expr(&entry.expr, robot);
-        quote!(let #name = #value;)
-    });
-    (quote!(#(#values)*), names)
+    // The entries' temporaries come first, those of deep subexpressions after them.
+    let mut writer = Writer::new(spec.dynamics.robot(), entries.len());
+    let mut values = TokenStream::new();
+    for (entry, name) in entries.iter().zip(&names) {
+        let value = writer.expr(&entry.expr);
+        values.extend(std::mem::take(&mut writer.lets));
+        values.extend(quote!(let #name = #value;));
+    }
+    (values, names)
 }
 
 /// Binds the names `entries` use: coordinates (and velocities) destructured from the
@@ -354,13 +360,6 @@ const PRODUCT: u8 = 2;
 const UNARY: u8 = 3;
 const POSTFIX: u8 = 4;
 
-/// `e` as Rust over `S: ModelScalar`.
-fn raw_expr(e: &Expr, robot: Option<&Robot>) -> TokenStream {
-    let mut tokens = TokenStream::new();
-    write_expr(e, robot, &mut tokens);
-    tokens
-}
-
 /// How strongly `e`'s emitted form binds (its outermost operator).
 fn strength(e: &Expr) -> u8 {
     match e {
@@ -371,74 +370,134 @@ fn strength(e: &Expr) -> u8 {
     }
 }
 
-/// Appends `e`, in parentheses if it binds less strongly than `at_least`.
-fn write_operand(e: &Expr, at_least: u8, robot: Option<&Robot>, out: &mut TokenStream) {
-    if strength(e) >= at_least {
-        write_expr(e, robot, out);
-    } else {
-        let inner = raw_expr(e, robot);
-        out.extend([TokenTree::Group(Group::new(Delimiter::Parenthesis, inner))]);
-    }
+/// The most levels an emitted expression has. rustc's own recursion overflows its stack
+/// on expressions a few thousand levels deep (a sum of 10,000 terms, or 3,000 nested
+/// parentheses, kill rustc 1.95 with SIGSEGV), so a deeper subexpression is bound to a
+/// `let` of its own first, which keeps the arithmetic exactly as written.
+const MAX_DEPTH: usize = 128;
+
+/// Writes expressions as Rust over `S: ModelScalar`, binding each subexpression that
+/// would be deeper than [`MAX_DEPTH`] to a temporary `w<k>` first.
+struct Writer<'a> {
+    robot: Option<&'a Robot>,
+    /// The `let`s of the temporaries bound so far, in order.
+    lets: TokenStream,
+    /// The number of the next temporary.
+    next: usize,
 }
 
-/// Appends `e` to `out`. Each node's tokens are written once, in place: building
-/// `quote!(#a + #b)` level by level would copy a long sum's tokens once per term.
-fn write_expr(e: &Expr, robot: Option<&Robot>, out: &mut TokenStream) {
-    match e {
-        Expr::Literal(value) => {
-            let value = literal(*value);
-            out.extend(quote!(S::from_f64(#value)));
+impl<'a> Writer<'a> {
+    /// A writer whose temporaries start at `w<next>`.
+    fn new(robot: Option<&'a Robot>, next: usize) -> Self {
+        Writer {
+            robot,
+            lets: TokenStream::new(),
+            next,
         }
-        Expr::Name(name) => out.extend(quote!(#name)),
-        Expr::Frame(link, component) => {
-            let body = count(
-                robot
-                    .and_then(|r| r.body(&link.to_string()))
-                    .expect("check() resolved every frame to a link of the URDF"),
-            );
-            let entry = match component {
-                FrameComponent::Position(k) => {
-                    let k = count(*k);
-                    quote!(translation[#k])
+    }
+
+    /// `e`; the `let`s it needs join [`Writer::lets`].
+    fn expr(&mut self, e: &Expr) -> TokenStream {
+        let mut out = TokenStream::new();
+        self.operand(e, 0, &mut out);
+        out
+    }
+
+    /// Appends `e` to `out`, in parentheses if it binds less strongly than `at_least`,
+    /// or as a temporary if it is too deep; returns the depth of what was appended.
+    fn operand(&mut self, e: &Expr, at_least: u8, out: &mut TokenStream) -> usize {
+        let mut tokens = TokenStream::new();
+        let depth = self.write(e, &mut tokens);
+        if depth >= MAX_DEPTH {
+            let name = temp(self.next);
+            self.next += 1;
+            self.lets.extend(quote!(let #name = #tokens;));
+            out.extend(quote!(#name));
+            return 1;
+        }
+        if strength(e) >= at_least {
+            out.extend(tokens);
+        } else {
+            out.extend([TokenTree::Group(Group::new(Delimiter::Parenthesis, tokens))]);
+        }
+        depth
+    }
+
+    /// Appends `e` to `out`; returns its depth. Each node's tokens are written once
+    /// per level at most [`MAX_DEPTH`] deep: building `quote!(#a + #b)` over a whole
+    /// tree would copy a long sum's tokens once per term.
+    fn write(&mut self, e: &Expr, out: &mut TokenStream) -> usize {
+        match e {
+            Expr::Literal(value) => {
+                let value = literal(*value);
+                out.extend(quote!(S::from_f64(#value)));
+                1
+            }
+            Expr::Name(name) => {
+                out.extend(quote!(#name));
+                1
+            }
+            Expr::Frame(link, component) => {
+                let body = count(
+                    self.robot
+                        .and_then(|r| r.body(&link.to_string()))
+                        .expect("check() resolved every frame to a link of the URDF"),
+                );
+                let entry = match component {
+                    FrameComponent::Position(k) => {
+                        let k = count(*k);
+                        quote!(translation[#k])
+                    }
+                    FrameComponent::Rotation(i, j) => {
+                        let (i, j) = (count(*i), count(*j));
+                        quote!(rotation[#i][#j])
+                    }
+                };
+                out.extend(quote!(frames[#body].#entry));
+                1
+            }
+            Expr::Neg(a) => {
+                out.extend(quote!(-));
+                1 + self.operand(a, UNARY, out)
+            }
+            Expr::Binary(op, a, b) => {
+                let strength = strength(e);
+                let symbol = match op {
+                    BinaryOp::Add => quote!(+),
+                    BinaryOp::Sub => quote!(-),
+                    BinaryOp::Mul => quote!(*),
+                    BinaryOp::Div => quote!(/),
+                };
+                let left = self.operand(a, strength, out);
+                out.extend(symbol);
+                let right = self.operand(b, strength + 1, out);
+                1 + left.max(right)
+            }
+            Expr::Powi(a, n) => {
+                let depth = self.operand(a, POSTFIX, out);
+                let n = Literal::i32_unsuffixed(*n);
+                out.extend(quote!(.powi(#n)));
+                1 + depth
+            }
+            Expr::Powf(a, b) => {
+                let depth = self.operand(a, POSTFIX, out);
+                let mut exponent = TokenStream::new();
+                let exponent_depth = self.operand(b, 0, &mut exponent);
+                out.extend(quote!(.powf(#exponent)));
+                1 + depth.max(exponent_depth)
+            }
+            Expr::Call(function, args) => {
+                let mut depth = self.operand(&args[0], POSTFIX, out);
+                let mut rest = Vec::new();
+                for arg in &args[1..] {
+                    let mut tokens = TokenStream::new();
+                    depth = depth.max(self.operand(arg, 0, &mut tokens));
+                    rest.push(tokens);
                 }
-                FrameComponent::Rotation(i, j) => {
-                    let (i, j) = (count(*i), count(*j));
-                    quote!(rotation[#i][#j])
-                }
-            };
-            out.extend(quote!(frames[#body].#entry));
-        }
-        Expr::Neg(a) => {
-            out.extend(quote!(-));
-            write_operand(a, UNARY, robot, out);
-        }
-        Expr::Binary(op, a, b) => {
-            let strength = strength(e);
-            let symbol = match op {
-                BinaryOp::Add => quote!(+),
-                BinaryOp::Sub => quote!(-),
-                BinaryOp::Mul => quote!(*),
-                BinaryOp::Div => quote!(/),
-            };
-            write_operand(a, strength, robot, out);
-            out.extend(symbol);
-            write_operand(b, strength + 1, robot, out);
-        }
-        Expr::Powi(a, n) => {
-            write_operand(a, POSTFIX, robot, out);
-            let n = Literal::i32_unsuffixed(*n);
-            out.extend(quote!(.powi(#n)));
-        }
-        Expr::Powf(a, b) => {
-            write_operand(a, POSTFIX, robot, out);
-            let b = raw_expr(b, robot);
-            out.extend(quote!(.powf(#b)));
-        }
-        Expr::Call(function, args) => {
-            write_operand(&args[0], POSTFIX, robot, out);
-            let rest = args[1..].iter().map(|a| raw_expr(a, robot));
-            let method = format_ident!("{}", function.name);
-            out.extend(quote!(.#method(#(#rest),*)));
+                let method = format_ident!("{}", function.name);
+                out.extend(quote!(.#method(#(#rest),*)));
+                1 + depth
+            }
         }
     }
 }
