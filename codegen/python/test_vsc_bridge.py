@@ -1134,9 +1134,46 @@ class Diagnostics(unittest.TestCase):
         self.assertEqual(found, [("inertia", [0, 1]), ("constraint", [0]), ("tangent", None)])
 
     def test_not_finite(self):
-        found, _ = self.diagnose(self.paper_with(inertia=[[v("alpha") / v("beta") * fn("ln", v("q1") - 5), 0],
-                                                          [0, v("beta")]]))
-        self.assertEqual(found, [("inertia", None)])
+        found, diags = self.diagnose(self.paper_with(inertia=[[v("alpha") / v("beta") * fn("ln", v("q1") - 5), 0],
+                                                              [0, v("beta")]]))
+        self.assertEqual(found, [("inertia", [0, 0])])
+        self.assertRegex(diags[0]["message"], r"^`inertia` entry \[0\]\[0\] is nan at every sample point, e\.g\. "
+                                              r"q1 = -?\d\.\d+, q2 = -?\d\.\d+; the model must be finite where "
+                                              r"it is checked \(q1 in \[-1, 1\], q2 in \[-1, 1\], ")
+
+    def test_every_declared_field_is_checked_finite(self):
+        q1, q2, dq2 = v("q1"), v("q2"), v("dq2")
+        req = self.paper_with(bias=[q1 / (q2 - q2), dq2 / v("gamma")], constraint=[q1 - fn("sqrt", q2)],
+                              tangent=[fn("ln", q2)])
+        req["parameters"][2]["nominal"] = 0.0
+        found, diags = self.diagnose(req)
+        self.assertEqual(found, [("bias", [0]), ("bias", [1]), ("constraint", [0]), ("tangent", [0])])
+        self.assertIn("at every sample point, e.g. q1 = ", diags[0]["message"])
+        self.assertRegex(diags[1]["message"], r"^`bias` entry 1 is -?inf at every sample point, e\.g\. q1 = .*, "
+                                              r"dq1 = -?\d\.\d+, dq2 = ")
+        self.assertRegex(diags[2]["message"], r"^`constraint` entry 0 is nan at q1 = -?\d\.\d+, q2 = -\d\.\d+; ")
+
+    def test_the_domain_sets_the_sample_box(self):
+        q1, q2 = v("q1"), v("q2")
+        req = self.paper_with(constraint=[q1 - fn("sqrt", q2)], tangent=[fn("ln", q2)])
+        req["domain"] = [[-1.0, 1.0], [0.25, 2.0]]
+        r = respond(req)
+        self.assertEqual(r["diagnostics"], [])
+        plant = plant_of(req)
+        samples = vsc_bridge.Diagnostics(plant).samples
+        self.assertTrue(all(0.25 <= q[1] <= 2.0 and -1.0 <= q[0] <= 1.0 for q in samples), samples)
+        # The default box draws the same random numbers: plants without `domain` are
+        # checked exactly as before it existed.
+        req["domain"] = [[-1.0, 1.0], [-1.0, 1.0]]
+        with_box = vsc_bridge.Diagnostics(plant_of(req)).samples
+        del req["domain"]
+        self.assertEqual(vsc_bridge.Diagnostics(plant_of(req)).samples, with_box)
+
+    def test_an_invalid_domain_is_an_invalid_request(self):
+        for domain in ([[0.0, 1.0]], [[1.0, 0.0], [0.0, 1.0]], [[0.0, "one"], [0.0, 1.0]], "wide"):
+            req = dict(self.paper_with(), domain=domain)
+            with self.assertRaisesRegex(vsc_bridge.BridgeError, r"^`domain` must be one interval \[lo, hi\]"):
+                respond(req)
 
 
 class CSource(unittest.TestCase):

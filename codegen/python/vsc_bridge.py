@@ -58,6 +58,10 @@ SAMPLE_SEED = 20240601
 SAMPLE_COUNT = 8
 """Number of sample points of the model checks."""
 
+DEFAULT_INTERVAL = (-1.0, 1.0)
+"""Where the model checks sample a coordinate that `domain` does not name, and every
+velocity."""
+
 RECURSION_LIMIT = 20000
 """Room for deeply nested EXPR trees (long sums) in json.load."""
 
@@ -408,6 +412,19 @@ def about_axis(axis, angle):
     return ca.DM.eye(3) + ca.sin(angle) * k + (1 - ca.cos(angle)) * ca.mtimes(k, k)
 
 
+def domain(request, coordinates):
+    """The request's `domain`, one [lo, hi] per coordinate, or [-1, 1] for each."""
+    intervals = request.get("domain")
+    if intervals is None:
+        return [DEFAULT_INTERVAL] * len(coordinates)
+    if not (isinstance(intervals, list) and len(intervals) == len(coordinates)
+            and all(isinstance(i, list) and len(i) == 2 and all(is_number(b) for b in i) and i[0] < i[1]
+                    for i in intervals)):
+        raise BridgeError(f"`domain` must be one interval [lo, hi] of finite numbers with lo < hi per "
+                          f"coordinate, got {intervals!r}")
+    return [(float(lo), float(hi)) for lo, hi in intervals]
+
+
 class Plant:
     """The declared plant as CasADi SX expressions, and every derived quantity.
 
@@ -436,6 +453,9 @@ class Plant:
                 raise BridgeError(f"name `{name}` is declared twice")
         self.coordinates = coords
         self.velocity_names = vels
+        self.domain = domain(request, coords)
+        self.declared = []
+        """(field, [(entry, SX)]) of every declared expression, for the model checks."""
         self.angles = frozenset(coords)
         self.nominal = []
         for p in params:
@@ -470,6 +490,8 @@ class Plant:
             self.M_of_velocity = None
             bias = expr_list(dynamics, "bias", n)
             self.F = column([self.convert(e, f"bias[{i}]") for i, e in enumerate(bias)])
+            self.declared.append(("inertia", [([i, j], self.M[i, j]) for i in range(n) for j in range(n)]))
+            self.declared.append(("bias", [([i], self.F[i]) for i in range(n)]))
         elif "robot" in dynamics:
             self.inertia_field = "urdf"
             kinetic, potential = self.robot(dynamics, symbols)
@@ -478,6 +500,8 @@ class Plant:
             self.inertia_field = "kinetic"
             kinetic = self.convert(dynamics["kinetic"], "kinetic")
             potential = self.convert(dynamics["potential"], "potential")
+            self.declared.append(("kinetic", [([0], kinetic)]))
+            self.declared.append(("potential", [([0], potential)]))
             self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
         else:
             raise BridgeError("`dynamics` must have `inertia` and `bias`, or `kinetic` and `potential`")
@@ -486,12 +510,14 @@ class Plant:
             raise BridgeError("`constraint` must have at least one row")
         self.m = len(constraint)
         self.phi = column([self.convert(e, f"constraint[{i}]") for i, e in enumerate(constraint)])
+        self.declared.append(("constraint", [([i], self.phi[i]) for i in range(self.m)]))
         tangent = request.get("tangent")
         if tangent is None:
             self.X2 = None
         else:
             tangent = expr_list(request, "tangent", None)
             self.X2 = column([self.convert(e, f"tangent[{i}]") for i, e in enumerate(tangent)])
+            self.declared.append(("tangent", [([i], self.X2[i]) for i in range(self.X2.size1())]))
 
     def robot(self, dynamics, symbols):
         """T and V of a URDF robot's links, binding each link's frame in `symbols`.
@@ -544,7 +570,9 @@ class Plant:
         if dynamics.get("forces") is None:
             return ca.SX.zeros(self.n, 1)
         forces = expr_list(dynamics, "forces", self.n)
-        return column([self.convert(e, f"forces[{i}]") for i, e in enumerate(forces)])
+        forces = column([self.convert(e, f"forces[{i}]") for i, e in enumerate(forces)])
+        self.declared.append(("forces", [([i], forces[i]) for i in range(self.n)]))
+        return forces
 
     def lagrange(self, kinetic, potential, forces):
         """M and F of eq. (1) from Lagrange's equations d/dt dT/dq' - dT/dq + dV/dq = Q:
@@ -874,18 +902,35 @@ def fmt(value):
 class Diagnostics:
     """The model checks of docs/BRIDGE.md at seeded sample points.
 
-    Coordinates are drawn uniformly from [-1, 1] (random.Random(SAMPLE_SEED)),
-    parameters are at their nominal values. A check that another problem already
-    explains is skipped (no definiteness check of a non-symmetric inertia, no rank
-    check when a constraint row is constant, no check of dX/dq when J is rank
-    deficient), but every independent problem is reported.
+    Coordinates are drawn uniformly from their domain (random.Random(SAMPLE_SEED);
+    [-1, 1] unless the declaration's `domain` says otherwise), velocities from
+    [-1, 1], parameters are at their nominal values. Every declared expression must be
+    finite there; a check that another problem already explains is skipped (nothing
+    more after a non-finite expression, no definiteness check of a non-symmetric
+    inertia, no rank check when a constraint row is constant, no check of dX/dq when J
+    is rank deficient), but every independent problem is reported.
     """
 
     def __init__(self, plant):
         self.plant = plant
         self.found = []
         rng = random.Random(SAMPLE_SEED)
-        self.samples = [[rng.uniform(-1.0, 1.0) for _ in range(plant.n)] for _ in range(SAMPLE_COUNT)]
+        self.samples = [[rng.uniform(lo, hi) for lo, hi in plant.domain] for _ in range(SAMPLE_COUNT)]
+        rng = random.Random(SAMPLE_SEED + 2)
+        self.sample_velocities = [[rng.uniform(*DEFAULT_INTERVAL) for _ in range(plant.n)]
+                                  for _ in range(SAMPLE_COUNT)]
+
+    def domain(self):
+        """The box the checks sample, as `q1 in [0.1, 2], q2 in [-1, 1]` for a message."""
+        return ", ".join(f"{name} in [{lo:g}, {hi:g}]" for name, (lo, hi) in zip(self.plant.coordinates,
+                                                                             self.plant.domain))
+
+    def advice(self):
+        """How to fix a model that is not finite at a sample point."""
+        return (f"the model must be finite where it is checked ({self.domain()}, velocities in [-1, 1], "
+                "parameters at their nominal values): remove the singularity (a division by zero, a root or "
+                "logarithm of a negative number, a nominal value that makes it singular), or declare where the "
+                "model is defined with `domain: { q1: [lo, hi], ... }`")
 
     def report(self, field, entry, message):
         """Record one diagnostic."""
@@ -908,17 +953,60 @@ class Diagnostics:
         """Report the first sample where `values` has a non-finite entry."""
         for q, v in zip(self.samples, values):
             if not np.all(np.isfinite(v)):
-                self.report(field, None, f"{what} is not finite at {self.where(q)}; the model must be "
-                            "defined for coordinates in [-1, 1], where it is checked")
+                self.report(field, None, f"{what} is not finite at {self.where(q)}; {self.advice()}")
                 return False
         return True
 
     def run(self):
         """Run all checks; the list of diagnostics (empty when the model is fine)."""
+        if not self.check_declared():
+            return self.found
         if self.check_quadratic():
             self.check_inertia()
         self.check_tangent(self.check_constraint())
         return self.found
+
+    def check_declared(self):
+        """Every declared expression, and then the bias derived from energies, is finite
+        at every sample point. Returns whether all are.
+        """
+        plant = self.plant
+        ok = all([self.finite_entries(field, entries) for field, entries in plant.declared])
+        if ok and plant.inertia_field != "inertia":
+            ok = self.finite_entries(plant.inertia_field, [(None, plant.F[i]) for i in range(plant.n)])
+        return ok
+
+    def finite_entries(self, field, entries):
+        """Report each of `entries` ((entry, SX) of `field`; entry None: F derived from
+        `field`, reported once) that is not finite, at the first sample where it is not,
+        and say whether it is nowhere finite. Returns whether all are finite.
+        """
+        plant = self.plant
+        f = ca.Function("check", [plant.q, plant.qd, plant.groups["p"]], [ca.vertcat(*[sx for _, sx in entries])])
+        values = [np.array(f(q, qd, plant.nominal).full(), dtype=float).ravel()
+                  for q, qd in zip(self.samples, self.sample_velocities)]
+        ok = True
+        for k, (entry, sx) in enumerate(entries):
+            bad = next((at for at, v in enumerate(values) if not math.isfinite(v[k])), None)
+            if bad is None:
+                continue
+            ok = False
+            where = self.where(self.samples[bad])
+            if ca.depends_on(sx, plant.qd):
+                where += ", " + self.velocities(self.sample_velocities[bad])
+            if entry is None:
+                what = f"the bias F(q, q') derived from `{field}`"
+            elif field == "inertia":
+                what = f"`inertia` entry [{entry[0]}][{entry[1]}]"
+            elif field in ("kinetic", "potential"):
+                what = f"`{field}`"
+            else:
+                what = f"`{field}` entry {entry[0]}"
+            at = "at every sample point, e.g." if all(not math.isfinite(v[k]) for v in values) else "at"
+            self.report(field, entry, f"{what} is {values[bad][k]} {at} {where}; {self.advice()}")
+            if entry is None:
+                break
+        return ok
 
     def check_quadratic(self):
         """For energies: M = d2T/dq'2 does not depend on q' (T quadratic in q').
@@ -937,8 +1025,7 @@ class Diagnostics:
             a, b = (np.array(f(q, qd, plant.nominal).full(), dtype=float) for qd in velocities)
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
                 self.report(field, None, f"the inertia \u2202\u00b2T/\u2202q'\u00b2 of `{field}` is not finite at "
-                            f"{self.where(q)}; the model must be defined for coordinates and velocities in "
-                            "[-1, 1], where it is checked")
+                            f"{self.where(q)}; {self.advice()}")
                 return False
             worst = np.unravel_index(np.argmax(np.abs(a - b)), a.shape)
             if abs(a[worst] - b[worst]) > 1e-9 * (1.0 + np.max(np.abs(a))):

@@ -212,6 +212,7 @@ pub fn planar_chain(n: usize) -> PlantSpec {
         tangent: Some(Field::synthetic(
             (2..=n).map(|a| Entry::synthetic(q(a))).collect(),
         )),
+        domain: Field::synthetic(Vec::new()),
     }
 }
 

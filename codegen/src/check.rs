@@ -57,6 +57,7 @@ pub fn check(spec: &PlantSpec) -> Result<(), Error> {
     let mut names = declared_names(spec, &mut errors);
     check_definitions(spec, &mut names, &mut errors);
     check_sizes(spec, &mut errors);
+    check_domain(spec, &names, &mut errors);
     for field in [
         FieldName::Inertia,
         FieldName::Bias,
@@ -240,6 +241,39 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
                 count(n - m, "free coordinate", "free coordinates")
             ),
         );
+    }
+}
+
+/// Every interval of `domain` names a coordinate, each at most once (the bounds are
+/// checked by the parser).
+fn check_domain(spec: &PlantSpec, names: &BTreeMap<String, Kind>, errors: &mut Errors) {
+    let mut seen = std::collections::BTreeSet::new();
+    let coordinates = || {
+        spec.coordinates
+            .value
+            .iter()
+            .map(Ident::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for interval in &spec.domain.value {
+        let text = interval.coordinate.to_string();
+        let message = match names.get(&text) {
+            Some(Kind::Coordinate) if !seen.insert(text.clone()) => format!(
+                "the domain of `{text}` is given twice in `domain`; keep one interval per coordinate"
+            ),
+            Some(Kind::Coordinate) => continue,
+            Some(kind) => format!(
+                "`domain` gives intervals of coordinates, and `{text}` is {}; the coordinates are {}",
+                kind.describe(),
+                coordinates()
+            ),
+            None => format!(
+                "unknown coordinate `{text}` in `domain`; the coordinates are {}",
+                coordinates()
+            ),
+        };
+        errors.push(Error::new(interval.coordinate.span(), message));
     }
 }
 

@@ -12,8 +12,8 @@ use syn::{Error, Token, braced, bracketed};
 use crate::errors::Errors;
 use crate::functions;
 use crate::spec::{
-    BinaryOp, Definition, Dynamics, Entry, Expr, Field, FieldName, FrameComponent, Parameter,
-    PlantSpec, Robot,
+    BinaryOp, Definition, Dynamics, Entry, Expr, Field, FieldName, FrameComponent, Interval,
+    Parameter, PlantSpec, Robot,
 };
 use crate::urdf;
 
@@ -102,6 +102,7 @@ struct RawFields {
     gravity: Slot<[f64; 3]>,
     constraint: Slot<Vec<Entry>>,
     tangent: Slot<Vec<Entry>>,
+    domain: Slot<Vec<Interval>>,
 }
 
 impl RawFields {
@@ -125,6 +126,7 @@ impl RawFields {
             FieldName::Gravity => self.gravity.fill(key, input, gravity),
             FieldName::Constraint => self.constraint.fill(key, input, |i| vector(i, field)),
             FieldName::Tangent => self.tangent.fill(key, input, |i| vector(i, field)),
+            FieldName::Domain => self.domain.fill(key, input, domain),
         }
     }
 
@@ -248,6 +250,10 @@ impl RawFields {
             dynamics,
             constraint,
             tangent: self.tangent.0,
+            domain: self
+                .domain
+                .0
+                .unwrap_or_else(|| Field::synthetic(Vec::new())),
         };
         resolve_constants(&mut spec);
         Ok(spec)
@@ -500,6 +506,81 @@ fn parameters(input: ParseStream) -> syn::Result<Vec<Parameter>> {
     Ok(list.into_iter().map(|p| p.0).collect())
 }
 
+/// `{ q1: [0.1, 2.0], ... }`: each interval two number literals, the lower bound
+/// first (which coordinates it names is checked by `check`).
+fn domain(input: ParseStream) -> syn::Result<Vec<Interval>> {
+    let content;
+    braced!(content in input);
+    let mut intervals = Vec::new();
+    let mut errors = Errors::default();
+    while !content.is_empty() {
+        let coordinate: Ident = content.parse()?;
+        content.parse::<Token![:]>()?;
+        let origin = content.fork().parse::<ValueTokens>()?.0;
+        match interval(&content, &coordinate) {
+            Ok(bounds) => intervals.push(Interval {
+                coordinate,
+                bounds,
+                origin,
+            }),
+            Err(error) => {
+                errors.push(error);
+                let _: TokenStream = parse_until_comma(&content)?;
+            }
+        }
+        eat_comma(&content)?;
+    }
+    errors.finish().map(|()| intervals)
+}
+
+/// `[lo, hi]` with finite number literals, `lo < hi`.
+fn interval(input: ParseStream, coordinate: &Ident) -> syn::Result<[f64; 2]> {
+    let example = format!("like `{coordinate}: [-1.0, 1.0]`");
+    if !input.peek(syn::token::Bracket) {
+        let stray = parse_until_comma(input)?;
+        return Err(Error::new_spanned(
+            stray,
+            format!(
+                "the domain of `{coordinate}` must be an interval `[lo, hi]` of two numbers, {example}"
+            ),
+        ));
+    }
+    let content;
+    let brackets = bracketed!(content in input);
+    let list = Punctuated::<syn::Expr, Token![,]>::parse_terminated(&content)?;
+    let mut bounds = Vec::new();
+    for bound in &list {
+        match number(bound) {
+            Some(value) if value.is_finite() => bounds.push(value),
+            _ => {
+                return Err(Error::new_spanned(
+                    bound,
+                    format!(
+                        "a bound of the domain of `{coordinate}` must be a finite number literal, {example}"
+                    ),
+                ));
+            }
+        }
+    }
+    let span = brackets.span.join();
+    match bounds[..] {
+        [lo, hi] if lo < hi => Ok([lo, hi]),
+        [lo, hi] => Err(Error::new(
+            span,
+            format!(
+                "the domain of `{coordinate}` is empty: its lower bound {lo} is not below its upper bound {hi}; write the lower bound first, {example}"
+            ),
+        )),
+        _ => Err(Error::new(
+            span,
+            format!(
+                "the domain of `{coordinate}` must be an interval `[lo, hi]` of two numbers, found {} entries; {example}",
+                bounds.len()
+            ),
+        )),
+    }
+}
+
 /// `{ name: expr, ... }`
 fn definitions(input: ParseStream) -> syn::Result<Vec<Definition>> {
     let content;
@@ -547,6 +628,10 @@ impl Parse for ParameterDecl {
         let value: syn::Expr = input.parse()?;
         let nominal = match number(&value) {
             Some(v) if v.is_finite() => v,
+            _ if literal_of(&value).and_then(suffix).is_some() => {
+                let lit = literal_of(&value).expect("a suffixed literal");
+                return Err(suffixed(lit, &format!("as the nominal value of `{name}`")));
+            }
             _ => {
                 return Err(Error::new_spanned(
                     &value,
@@ -571,6 +656,47 @@ fn number(expr: &syn::Expr) -> Option<f64> {
         }) => number(expr).map(|v| -v),
         _ => None,
     }
+}
+
+/// The literal of a number literal, possibly negated.
+fn literal_of(expr: &syn::Expr) -> Option<&syn::Lit> {
+    match expr {
+        syn::Expr::Lit(syn::ExprLit { lit, .. }) => Some(lit),
+        syn::Expr::Unary(syn::ExprUnary {
+            op: syn::UnOp::Neg(_),
+            expr,
+            ..
+        }) => literal_of(expr),
+        _ => None,
+    }
+}
+
+/// The suffix of a number literal that is not an f64 (`1.0f32`, `2u8`), if it has one.
+fn suffix(lit: &syn::Lit) -> Option<&str> {
+    let suffix = match lit {
+        syn::Lit::Float(f) => f.suffix(),
+        syn::Lit::Int(i) => i.suffix(),
+        _ => return None,
+    };
+    (!matches!(suffix, "" | "f64")).then_some(suffix)
+}
+
+/// The error for a number literal with a suffix other than `f64`, used `place`.
+fn suffixed(lit: &syn::Lit, place: &str) -> Error {
+    let written = lit.to_token_stream().to_string();
+    let suffix = suffix(lit).unwrap_or_default();
+    let bare = written.strip_suffix(suffix).unwrap_or(&written);
+    let bare = if matches!(lit, syn::Lit::Int(_)) {
+        format!("{bare}.0")
+    } else {
+        bare.to_string()
+    };
+    Error::new_spanned(
+        lit,
+        format!(
+            "the literal `{written}` {place} has the suffix `{suffix}`: literals of a declaration are f64 (or unsuffixed) and the generated code converts them to its scalar; write `{bare}`"
+        ),
+    )
 }
 
 fn literal_value(lit: &syn::Lit) -> Option<f64> {
@@ -673,6 +799,7 @@ fn lower(expr: &syn::Expr, field: FieldName) -> syn::Result<Expr> {
     match expr {
         syn::Expr::Lit(syn::ExprLit { lit, .. }) => match literal_value(lit) {
             Some(v) if v.is_finite() => Ok(Expr::Literal(v)),
+            _ if suffix(lit).is_some() => Err(suffixed(lit, &format!("in `{label}`"))),
             _ => Err(Error::new_spanned(
                 lit,
                 format!(
@@ -745,7 +872,7 @@ fn lower(expr: &syn::Expr, field: FieldName) -> syn::Result<Expr> {
                 return Err(unsupported(expr, label, "this call"));
             };
             let Some(function) = path.path.get_ident() else {
-                return Err(unknown_function(&path.path, label));
+                return Err(function_path(path, label));
             };
             let Some((first, rest)) = call
                 .args
@@ -777,6 +904,44 @@ fn unsupported(expr: &syn::Expr, field: &str, what: &str) -> Error {
         expr,
         format!(
             "unsupported syntax in `{field}`: {what} cannot be used (the model must be one smooth expression, emitted as branch-free code); allowed: {}",
+            functions::supported()
+        ),
+    )
+}
+
+/// The error for a call of a path, `f64::sin(q1)` or `foo::bar(q1)`: the functions are
+/// called by their name alone.
+fn function_path(path: &syn::ExprPath, field: &str) -> Error {
+    let segments: Vec<String> = path
+        .path
+        .segments
+        .iter()
+        .map(|s| s.ident.to_string())
+        .collect();
+    let written = segments.join("::");
+    let last = segments.last().map_or("", String::as_str);
+    let known = matches!(last, "powi" | "powf") || functions::by_name(last).is_some();
+    if known {
+        let example = functions::by_name(last).map_or_else(
+            || format!("`a.{last}(2)`"),
+            |f| {
+                let names = ["a", "b", "c"];
+                let rest = names[1..f.arity].join(", ");
+                let free = names[..f.arity].join(", ");
+                format!("`a.{last}({rest})` or `{last}({free})`")
+            },
+        );
+        return Error::new_spanned(
+            path,
+            format!(
+                "`{written}` in `{field}` names `{last}` through a path; write {example} (expressions are generic over the generated code's scalar, so no type is named)"
+            ),
+        );
+    }
+    Error::new_spanned(
+        path,
+        format!(
+            "unknown function `{written}` in `{field}`; supported: {}",
             functions::supported()
         ),
     )

@@ -34,6 +34,24 @@ pub struct PlantSpec {
     pub constraint: Field<Vec<Entry>>,
     /// Free coordinates X2(q) of the transformed model, if declared.
     pub tangent: Option<Field<Vec<Entry>>>,
+    /// `domain: { q1: [0.1, 2.0], ... }`: the interval of each coordinate named there
+    /// where the model is defined and checked (empty when absent); every other
+    /// coordinate is checked on [`DEFAULT_INTERVAL`].
+    pub domain: Field<Vec<Interval>>,
+}
+
+/// The interval the model checks sample a coordinate from when `domain` does not name it.
+pub const DEFAULT_INTERVAL: [f64; 2] = [-1.0, 1.0];
+
+/// One entry of `domain`: `q1: [lo, hi]`.
+#[derive(Clone, Debug)]
+pub struct Interval {
+    /// The coordinate.
+    pub coordinate: Ident,
+    /// Its lower and upper bound, finite, `lo < hi` once checked.
+    pub bounds: [f64; 2],
+    /// The tokens of `[lo, hi]`, for errors about the interval.
+    pub origin: TokenStream,
 }
 
 /// How the dynamics `M(q) q'' + F(q, q') = u + Jᵀ λ` (eq. 1) are declared.
@@ -316,11 +334,13 @@ pub enum FieldName {
     Constraint,
     /// `tangent`
     Tangent,
+    /// `domain`
+    Domain,
 }
 
 impl FieldName {
     /// Every field, in declaration order.
-    pub const ALL: [FieldName; 13] = [
+    pub const ALL: [FieldName; 14] = [
         FieldName::Coordinates,
         FieldName::Velocities,
         FieldName::Parameters,
@@ -334,6 +354,7 @@ impl FieldName {
         FieldName::Gravity,
         FieldName::Constraint,
         FieldName::Tangent,
+        FieldName::Domain,
     ];
 
     /// The field's name as written.
@@ -352,6 +373,7 @@ impl FieldName {
             FieldName::Gravity => "gravity",
             FieldName::Constraint => "constraint",
             FieldName::Tangent => "tangent",
+            FieldName::Domain => "domain",
         }
     }
 
@@ -443,7 +465,24 @@ impl PlantSpec {
             dynamics,
             constraint: entries(&self.constraint),
             tangent: self.tangent.as_ref().map(entries),
+            domain: self.domain.clone(),
         })
+    }
+
+    /// The interval the model checks sample each coordinate from, in order: the one
+    /// `domain` gives, else [`DEFAULT_INTERVAL`].
+    pub fn intervals(&self) -> Vec<[f64; 2]> {
+        self.coordinates
+            .value
+            .iter()
+            .map(|c| {
+                self.domain
+                    .value
+                    .iter()
+                    .find(|i| i.coordinate == *c)
+                    .map_or(DEFAULT_INTERVAL, |i| i.bounds)
+            })
+            .collect()
     }
 
     /// Number of coordinates n.
@@ -483,9 +522,13 @@ impl PlantSpec {
             (FieldName::Definitions, _) => {
                 self.definitions.value.iter().map(|d| &d.entry).collect()
             }
-            (FieldName::Coordinates | FieldName::Velocities | FieldName::Parameters, _) => {
-                Vec::new()
-            }
+            (
+                FieldName::Coordinates
+                | FieldName::Velocities
+                | FieldName::Parameters
+                | FieldName::Domain,
+                _,
+            ) => Vec::new(),
         }
     }
 
@@ -508,6 +551,7 @@ impl PlantSpec {
                 .tangent
                 .as_ref()
                 .map_or_else(TokenStream::new, |t| t.origin.clone()),
+            FieldName::Domain => self.domain.origin.clone(),
         }
     }
 }

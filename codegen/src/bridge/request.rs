@@ -26,6 +26,10 @@ pub struct Request {
     pub c_source: bool,
     constraint: Vec<u32>,
     coordinates: Vec<String>,
+    /// The interval of each coordinate the model checks sample, sent only when the
+    /// declaration has a `domain` (so the other plants' cache keys stay as they were).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    domain: Option<Vec<[f64; 2]>>,
     dynamics: Value,
     functions: Vec<Value>,
     name: String,
@@ -47,6 +51,7 @@ pub fn request(spec: &PlantSpec, items: &[&Item]) -> Request {
         c_source: false,
         constraint,
         coordinates: names(&spec.coordinates.value),
+        domain: (!spec.domain.value.is_empty()).then(|| spec.intervals()),
         dynamics,
         functions: items.iter().map(|item| function(spec, item)).collect(),
         name: spec.name.to_string(),
