@@ -907,6 +907,23 @@ class Arm(Checks):
                 direct = calls.count(ca.OP_SIN) + calls.count(ca.OP_COS) == 1
                 self.assertEqual(not direct, expanded, (name, arg.json))
 
+    def test_a_sum_of_30000_angles_converts_without_recursion(self):
+        """A chain `q1 + q2 + q1 + ...` is a node table 30,000 deep: sin of it converts
+        (left as it is, too long to expand) and is exact; a short one is expanded."""
+        ca = vsc_bridge.ca
+        q1, q2 = ca.SX.sym("q1"), ca.SX.sym("q2")
+        for terms, expanded in ((30000, False), (128, True)):
+            nodes = [{"var": "q1"}, {"var": "q2"}]
+            for k in range(1, terms):
+                nodes.append({"op": "add", "args": [len(nodes) - 1 if k > 1 else 0, k % 2]})
+            nodes.append({"op": "call", "casadi": "sin", "args": [len(nodes) - 1]})
+            converter = vsc_bridge.Converter(nodes, {"q1": q1, "q2": q2}, frozenset(["q1", "q2"]))
+            f = ca.Function("f", [q1, q2], [converter(len(nodes) - 1, "test")])
+            ones, twos = (terms + 1) // 2, terms // 2
+            self.assertAlmostEqual(float(f(1e-3, 2e-3)), math.sin(ones * 1e-3 + twos * 2e-3), places=9)
+            calls = [f.instruction_id(i) for i in range(f.n_instructions())]
+            self.assertEqual(calls.count(ca.OP_SIN) + calls.count(ca.OP_COS) > 1, expanded, terms)
+
     def test_malformed_node_tables_are_refused(self):
         """A node may use only earlier nodes, by index; anything else is an error that
         names the field, never a crash or a cycle."""

@@ -89,6 +89,10 @@ class Groups(dict):
         raise BridgeError(f"a requested function needs the input group `{name}`, which no requested function "
                           f"declares")
 
+ANGLE_SUM_NODES = 255
+"""The most nodes of a sum whose sin and cos are expanded by the angle-addition formulas
+(a sum of 128 terms); a larger one is left as it is, which is as exact."""
+
 EPSILON_FLOOR = 1e-30
 """Lower bound of the boundary layer width epsilon_i (normal in f32 as well)."""
 
@@ -242,32 +246,38 @@ class Converter:
 
     def angle_sum(self, index):
         """The terms of node `index` if it is a sum and difference of the coordinates,
-        each possibly negated, and number literals: ([(sign, name), ...], constant);
-        None otherwise."""
+        each possibly negated, and number literals: ([(sign, name), ...], constant) in
+        the order written; None otherwise, or when it has more than ANGLE_SUM_NODES
+        nodes. An iterative walk: a sum of 20,000 terms is a tree 20,000 deep."""
         if index in self.sums:
             return self.sums[index]
-        node = self.nodes[index] if isinstance(index, int) and 0 <= index < len(self.nodes) else None
-        found = None
-        if not isinstance(node, dict):
-            pass
-        elif "var" in node:
-            found = ([(1, node["var"])], 0.0) if node["var"] in self.angles else None
-        elif "lit" in node:
-            found = ([], float(node["lit"])) if is_number(node["lit"]) else None
-        else:
-            op, args = node.get("op"), node.get("args")
-            if isinstance(args, list) and all(isinstance(a, int) and a < index for a in args):
-                if op == "neg" and len(args) == 1:
-                    inner = self.angle_sum(args[0])
-                    if inner is not None:
-                        found = ([(-sign, name) for sign, name in inner[0]], -inner[1])
-                elif op in ("add", "sub") and len(args) == 2:
-                    left, right = self.angle_sum(args[0]), self.angle_sum(args[1])
-                    if left is not None and right is not None:
-                        sign = 1 if op == "add" else -1
-                        found = (left[0] + [(sign * s, name) for s, name in right[0]], left[1] + sign * right[1])
-        self.sums[index] = found
-        return found
+        terms, constant, found = [], 0.0, True
+        pending = [(index, 1)]
+        visited = 0
+        while pending and found:
+            k, sign = pending.pop()
+            visited += 1
+            node = self.nodes[k] if isinstance(k, int) and 0 <= k < len(self.nodes) else None
+            if visited > ANGLE_SUM_NODES or not isinstance(node, dict):
+                found = False
+            elif "var" in node:
+                found = node["var"] in self.angles
+                terms.append((sign, node["var"]))
+            elif "lit" in node:
+                found = is_number(node["lit"])
+                constant += sign * float(node["lit"]) if found else 0.0
+            else:
+                op, args = node.get("op"), node.get("args")
+                found = isinstance(args, list) and all(isinstance(a, int) and a < k for a in args) and (
+                    (op == "neg" and len(args) == 1) or (op in ("add", "sub") and len(args) == 2))
+                if found and op == "neg":
+                    pending.append((args[0], -sign))
+                elif found:
+                    # The right operand below the left one: terms come out in order.
+                    pending.append((args[1], sign if op == "add" else -sign))
+                    pending.append((args[0], sign))
+        self.sums[index] = (terms, constant) if found else None
+        return self.sums[index]
 
     def sin_cos_of_sum(self, terms, constant):
         """(sin, cos) of sum(sign * symbols[name]) + constant by the angle-addition
