@@ -80,3 +80,27 @@ fn a_declaration_over_the_token_limit_is_an_error_not_a_crash() {
         "{error}"
     );
 }
+
+#[test]
+fn a_spec_built_with_more_nodes_than_the_limit_is_an_error_not_a_crash() {
+    use vsc_codegen::spec::{BinaryOp, Dynamics, Expr};
+    let source = declaration("0.0");
+    let tokens = proc_macro2::TokenStream::from_str(&source).unwrap();
+    let mut spec = vsc_codegen::parse(tokens).unwrap();
+    let mut chain = Expr::name("q1");
+    for _ in 0..vsc_codegen::MAX_TOKENS / 2 + 1 {
+        chain = Expr::Binary(BinaryOp::Add, Box::new(chain), Box::new(Expr::Literal(1.0)));
+    }
+    let Dynamics::Matrices { bias, .. } = &mut spec.dynamics else {
+        unreachable!("declared with inertia and bias")
+    };
+    bias.value[0].expr = chain;
+    let error = vsc_codegen::check(&spec).unwrap_err().to_string();
+    assert!(
+        error.starts_with(
+            "the expressions of `Deep` have 1048587 nodes, more than the 1048576 a plant may have"
+        ),
+        "{error}"
+    );
+    // The spec, a tree a million levels deep, drops here without recursion.
+}
