@@ -12,6 +12,7 @@ use syn::Error;
 use crate::errors::Errors;
 use crate::items;
 use crate::spec::{Dynamics, Entry, Expr, FieldName, PlantSpec};
+use crate::stack;
 
 /// What a declared name stands for.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -39,10 +40,24 @@ impl Kind {
 
 /// Reports every problem of `spec`, or nothing.
 pub fn check(spec: &PlantSpec) -> Result<(), Error> {
+    // Before anything walks the trees: the stack has room for at most this many nodes
+    // (stack.rs). Only a spec built by a program gets here with more.
+    let nodes = stack::node_count(spec);
+    if nodes > stack::MAX_TOKENS {
+        return Err(Error::new(
+            spec.name.span(),
+            format!(
+                "the expressions of `{}` have {nodes} nodes, more than the {} a plant may have; declare simpler expressions",
+                spec.name,
+                stack::MAX_TOKENS
+            ),
+        ));
+    }
     let mut errors = Errors::default();
     let mut names = declared_names(spec, &mut errors);
     check_definitions(spec, &mut names, &mut errors);
     check_sizes(spec, &mut errors);
+    check_domain(spec, &names, &mut errors);
     for field in [
         FieldName::Inertia,
         FieldName::Bias,
@@ -226,6 +241,39 @@ fn check_sizes(spec: &PlantSpec, errors: &mut Errors) {
                 count(n - m, "free coordinate", "free coordinates")
             ),
         );
+    }
+}
+
+/// Every interval of `domain` names a coordinate, each at most once (the bounds are
+/// checked by the parser).
+fn check_domain(spec: &PlantSpec, names: &BTreeMap<String, Kind>, errors: &mut Errors) {
+    let mut seen = std::collections::BTreeSet::new();
+    let coordinates = || {
+        spec.coordinates
+            .value
+            .iter()
+            .map(Ident::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for interval in &spec.domain.value {
+        let text = interval.coordinate.to_string();
+        let message = match names.get(&text) {
+            Some(Kind::Coordinate) if !seen.insert(text.clone()) => format!(
+                "the domain of `{text}` is given twice in `domain`; keep one interval per coordinate"
+            ),
+            Some(Kind::Coordinate) => continue,
+            Some(kind) => format!(
+                "`domain` gives intervals of coordinates, and `{text}` is {}; the coordinates are {}",
+                kind.describe(),
+                coordinates()
+            ),
+            None => format!(
+                "unknown coordinate `{text}` in `domain`; the coordinates are {}",
+                coordinates()
+            ),
+        };
+        errors.push(Error::new(interval.coordinate.span(), message));
     }
 }
 

@@ -34,6 +34,24 @@ pub struct PlantSpec {
     pub constraint: Field<Vec<Entry>>,
     /// Free coordinates X2(q) of the transformed model, if declared.
     pub tangent: Option<Field<Vec<Entry>>>,
+    /// `domain: { q1: [0.1, 2.0], ... }`: the interval of each coordinate named there
+    /// where the model is defined and checked (empty when absent); every other
+    /// coordinate is checked on [`DEFAULT_INTERVAL`].
+    pub domain: Field<Vec<Interval>>,
+}
+
+/// The interval the model checks sample a coordinate from when `domain` does not name it.
+pub const DEFAULT_INTERVAL: [f64; 2] = [-1.0, 1.0];
+
+/// One entry of `domain`: `q1: [lo, hi]`.
+#[derive(Clone, Debug)]
+pub struct Interval {
+    /// The coordinate.
+    pub coordinate: Ident,
+    /// Its lower and upper bound, finite, `lo < hi` once checked.
+    pub bounds: [f64; 2],
+    /// The tokens of `[lo, hi]`, for errors about the interval.
+    pub origin: TokenStream,
 }
 
 /// How the dynamics `M(q) q'' + F(q, q') = u + Jᵀ λ` (eq. 1) are declared.
@@ -229,6 +247,48 @@ impl Expr {
 }
 
 impl Expr {
+    /// Calls `visit` on each direct subexpression, in order.
+    pub fn for_each_child<'a>(&'a self, mut visit: impl FnMut(&'a Expr)) {
+        match self {
+            Expr::Literal(_) | Expr::Name(_) | Expr::Frame(..) => {}
+            Expr::Neg(a) | Expr::Powi(a, _) => visit(a),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                visit(a);
+                visit(b);
+            }
+            Expr::Call(_, args) => args.iter().for_each(visit),
+        }
+    }
+
+    /// Moves the direct subexpressions out into `into`, leaving literals in their place.
+    fn take_children(&mut self, into: &mut Vec<Expr>) {
+        let mut take =
+            |a: &mut Box<Expr>| into.push(std::mem::replace(&mut **a, Expr::Literal(0.0)));
+        match self {
+            Expr::Literal(_) | Expr::Name(_) | Expr::Frame(..) => {}
+            Expr::Neg(a) | Expr::Powi(a, _) => take(a),
+            Expr::Binary(_, a, b) | Expr::Powf(a, b) => {
+                take(a);
+                take(b);
+            }
+            Expr::Call(_, args) => into.append(args),
+        }
+    }
+}
+
+/// Dropping without recursion: a chain `a + b + ...` is a tree as deep as it has terms,
+/// and the drop the compiler derives would take a stack frame per level.
+impl Drop for Expr {
+    fn drop(&mut self) {
+        let mut pending = Vec::new();
+        self.take_children(&mut pending);
+        while let Some(mut expr) = pending.pop() {
+            expr.take_children(&mut pending);
+        }
+    }
+}
+
+impl Expr {
     /// Calls `visit` on every frame the expression uses (`link.x`, ...), in order of
     /// appearance.
     pub fn for_each_frame<'a>(&'a self, visit: &mut impl FnMut(&'a Ident, FrameComponent)) {
@@ -274,11 +334,13 @@ pub enum FieldName {
     Constraint,
     /// `tangent`
     Tangent,
+    /// `domain`
+    Domain,
 }
 
 impl FieldName {
     /// Every field, in declaration order.
-    pub const ALL: [FieldName; 13] = [
+    pub const ALL: [FieldName; 14] = [
         FieldName::Coordinates,
         FieldName::Velocities,
         FieldName::Parameters,
@@ -292,6 +354,7 @@ impl FieldName {
         FieldName::Gravity,
         FieldName::Constraint,
         FieldName::Tangent,
+        FieldName::Domain,
     ];
 
     /// The field's name as written.
@@ -310,6 +373,7 @@ impl FieldName {
             FieldName::Gravity => "gravity",
             FieldName::Constraint => "constraint",
             FieldName::Tangent => "tangent",
+            FieldName::Domain => "domain",
         }
     }
 
@@ -401,7 +465,24 @@ impl PlantSpec {
             dynamics,
             constraint: entries(&self.constraint),
             tangent: self.tangent.as_ref().map(entries),
+            domain: self.domain.clone(),
         })
+    }
+
+    /// The interval the model checks sample each coordinate from, in order: the one
+    /// `domain` gives, else [`DEFAULT_INTERVAL`].
+    pub fn intervals(&self) -> Vec<[f64; 2]> {
+        self.coordinates
+            .value
+            .iter()
+            .map(|c| {
+                self.domain
+                    .value
+                    .iter()
+                    .find(|i| i.coordinate == *c)
+                    .map_or(DEFAULT_INTERVAL, |i| i.bounds)
+            })
+            .collect()
     }
 
     /// Number of coordinates n.
@@ -441,9 +522,13 @@ impl PlantSpec {
             (FieldName::Definitions, _) => {
                 self.definitions.value.iter().map(|d| &d.entry).collect()
             }
-            (FieldName::Coordinates | FieldName::Velocities | FieldName::Parameters, _) => {
-                Vec::new()
-            }
+            (
+                FieldName::Coordinates
+                | FieldName::Velocities
+                | FieldName::Parameters
+                | FieldName::Domain,
+                _,
+            ) => Vec::new(),
         }
     }
 
@@ -466,6 +551,7 @@ impl PlantSpec {
                 .tangent
                 .as_ref()
                 .map_or_else(TokenStream::new, |t| t.origin.clone()),
+            FieldName::Domain => self.domain.origin.clone(),
         }
     }
 }
