@@ -549,12 +549,18 @@ pub fn for_plant(has_tangent: bool) -> impl Iterator<Item = &'static Item> {
 }
 
 /// Why a declared `name` would collide with a generated local name, if it would: the
-/// temporaries `w<k>` and the entries of the law inputs (`u_1`, `lambda_d_2`,
+/// temporaries `w<k>`, the laws' `taint` and the entries of the law inputs (`u_1`, `lambda_d_2`,
 /// `m_hat_1_2`, `epsilon1`, ...).
 pub fn reserved(name: &str) -> Option<String> {
     let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
     if name.strip_prefix('w').is_some_and(digits) {
         return Some("temporaries are named w<k>".to_string());
+    }
+    if name == "taint" {
+        return Some(
+            "the control laws bind `taint`, which carries a non-finite input to their result"
+                .to_string(),
+        );
     }
     if name == "frames" {
         return Some(
@@ -578,4 +584,18 @@ pub fn reserved(name: &str) -> Option<String> {
             ),
         })
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reserved;
+
+    #[test]
+    fn the_laws_taint_is_reserved_and_names_like_it_are_not() {
+        let why = reserved("taint").expect("`taint` is bound by every control law");
+        assert!(why.contains("control laws bind `taint`"), "{why}");
+        for free in ["taints", "taint_1", "w_taint"] {
+            assert_eq!(reserved(free), None, "{free}");
+        }
+    }
 }

@@ -48,12 +48,17 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
         quote!(let #temp = #value;)
     };
     let statements = statements(program.statements.len(), statement);
+    let taint = taint(spec, item);
+    let tainted = taint.is_some().then(|| quote!(+ taint));
     let results = program.outputs.iter().map(|output| {
         let (rows, cols) = (output.rows, output.cols);
         let columns = (0..cols).map(|c| {
-            let column = (0..rows).map(|r| match output.entries.get(c * rows + r).copied().flatten() {
-                Some(a) => operand(spec, item, &constants, &a),
-                None => constants.value(0.0),
+            let column = (0..rows).map(|r| {
+                let entry = match output.entries.get(c * rows + r).copied().flatten() {
+                    Some(a) => operand(spec, item, &constants, &a),
+                    None => constants.value(0.0),
+                };
+                quote!(#entry #tainted)
             });
             quote!([#(#column),*])
         });
@@ -66,12 +71,44 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
         #[doc = #operations]
         #[inline]
         fn #name(&self, #(#arguments),*) -> #returns {
+            #taint
             #bindings
             #constant_bindings
             #(#statements)*
             #result
         }
     }
+}
+
+/// For a control law, `let taint = x₀ · 0 + x₁ · 0 + …;` over every entry of every
+/// argument it reads (the parameters of `self` and the surface weight aside), added to
+/// every entry of its result: `x · 0` is ±0 for a finite `x` and NaN for a NaN or
+/// infinite one, so a law given a non-finite input returns a non-finite result instead
+/// of a finite lie (the boundary layer's `min`/`max` ignore NaN like C's, and an
+/// infinite ε or integral saturates to a finite input), and otherwise its result
+/// unchanged (`u + ±0 = u`), without a branch. Bound before the inputs, which may shadow
+/// the arguments; `taint` is a reserved name ([`crate::items::reserved`]).
+fn taint(spec: &PlantSpec, item: &Item) -> Option<TokenStream> {
+    item.gains?;
+    let mut terms = Vec::new();
+    for &group in item.inputs {
+        if matches!(group, Input::P | Input::Surface) {
+            continue;
+        }
+        let (rows, cols) = group.dimensions(spec);
+        let path = access(group);
+        for index in 0..rows * cols {
+            let (row, col) = (
+                Literal::usize_unsuffixed(index % rows),
+                Literal::usize_unsuffixed(index / rows),
+            );
+            terms.push(match group.shape() {
+                Shape::Scalar => quote!(#path * R::from_f64(0.0)),
+                _ => quote!(#path[#col][#row] * R::from_f64(0.0)),
+            });
+        }
+    }
+    Some(quote!(let taint = #(#terms)+*;))
 }
 
 /// Up to this many statements a method is one `let` per statement.
