@@ -63,7 +63,7 @@ fn generated_functions_and_controller_steps_do_not_allocate() {
     };
     let mut t_vsc = TVscController::new(plant, TVscGains::paper_example(), 1e-3).unwrap();
     let mut ctc = CtcController::new(plant, CtcGains::paper_example(), 1e-3).unwrap();
-    let mut ns_vsc = NsVscController::new(plant, ns_gains);
+    let mut ns_vsc = NsVscController::new(plant, ns_gains).unwrap();
 
     let count = allocations(|| {
         black_box(plant.inertia(&q));

@@ -31,8 +31,8 @@ pub mod trig;
 
 pub use control::{
     Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, ModelErrorBounds, NsVsc, NsVscController,
-    NsVscGains, PaperTrajectory, ReferenceSample, SamplingError, Surface, TVsc, TVscController,
-    TVscGains, Trajectory,
+    NsVscGains, PaperTrajectory, ReferenceSample, SamplingError, Signal, StepError, Surface, TVsc,
+    TVscController, TVscGains, Trajectory,
 };
 pub use nalgebra;
 pub use parameters::{OverScalar, Parameters};

@@ -3,6 +3,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::force_loop::{ForceFilter, ForceLoop, SamplingError};
+use super::gains::{self, positive};
+use super::step::{self, StepError};
 use super::trajectory::ReferenceSample;
 use crate::{Real, TransformedPlant};
 
@@ -32,6 +34,20 @@ impl<R: Real> CtcGains<R, 1, 1> {
             g_d: SVector::from([R::from_f64(32.0)]),
             g_f: SMatrix::from([[R::from_f64(100.0)]]),
         }
+    }
+}
+
+impl<R: Real, const M: usize, const P: usize> CtcGains<R, M, P> {
+    /// Checks the gains as [`CtcController`] does when it is built: every value
+    /// finite, G_v > 0 and G_d > 0.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError::Gain`] naming the first gain at fault and its condition.
+    pub fn validate(&self) -> Result<(), SamplingError> {
+        gains::entries("G_v", &self.g_v, positive, gains::POSITIVE_GAIN)?;
+        gains::entries("G_d", &self.g_d, positive, gains::POSITIVE_GAIN)?;
+        gains::entries("G_f", &self.g_f, gains::any, gains::FINITE)
     }
 }
 
@@ -81,8 +97,8 @@ impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite or G_f breaks the rule
-    /// of the digital force loop (G_f symmetric with every eigenvalue above −1).
+    /// [`SamplingError`] if a gain breaks [`CtcGains::validate`], `period` is not
+    /// positive and finite or G_f breaks the rule of the digital force loop (G_f symmetric with every eigenvalue above −1).
     pub fn new(plant: Pl, gains: CtcGains<R, M, P>, period: R) -> Result<Self, SamplingError> {
         Self::with_force_filter(plant, gains, period, ForceFilter::Deadbeat)
     }
@@ -91,14 +107,16 @@ impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite, or `filter` and G_f
-    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f.
+    /// [`SamplingError`] if a gain breaks [`CtcGains::validate`], `period` is not
+    /// positive and finite, or `filter` and G_f break `0 < a (1 + g) < 2` for an
+    /// eigenvalue g of G_f.
     pub fn with_force_filter(
         plant: Pl,
         gains: CtcGains<R, M, P>,
         period: R,
         filter: ForceFilter<R>,
     ) -> Result<Self, SamplingError> {
+        gains.validate()?;
         Ok(Self {
             force: ForceLoop::new(filter, &gains.g_f, period)?,
             plant,
@@ -119,6 +137,33 @@ impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
 
     /// The control input to hold for the next period, from the measured `q`, `q'`, the
     /// force reading `lambda` and the reference sample: `ctc` with the filtered force.
+    ///
+    /// # Errors
+    ///
+    /// [`StepError`] if a reading or the reference is NaN or infinite, or the law is not
+    /// finite at them (a singular model or chart at `q`); the force filter then keeps
+    /// its value.
+    pub fn try_step<const N: usize>(
+        &mut self,
+        q: &SVector<R, N>,
+        qd: &SVector<R, N>,
+        lambda: &SVector<R, M>,
+        reference: &ReferenceSample<R, P, M>,
+    ) -> Result<SVector<R, N>, StepError>
+    where
+        Pl: Ctc<R, N, M, P>,
+    {
+        step::readings(q, qd, Some(lambda), reference)?;
+        let mut force = self.force;
+        let filtered = force.update(lambda);
+        let u = step::finite_input(self.plant.ctc(q, qd, &filtered, reference, &self.gains))?;
+        self.force = force;
+        Ok(u)
+    }
+
+    /// [`CtcController::try_step`] for a caller that handles a non-finite input itself:
+    /// a refused step returns NaN in every entry (never a finite input) and leaves the
+    /// controller as it was.
     pub fn step<const N: usize>(
         &mut self,
         q: &SVector<R, N>,
@@ -129,7 +174,7 @@ impl<Pl, R: Real, const M: usize, const P: usize> CtcController<Pl, R, M, P> {
     where
         Pl: Ctc<R, N, M, P>,
     {
-        let filtered = self.force.update(lambda);
-        self.plant.ctc(q, qd, &filtered, reference, &self.gains)
+        self.try_step(q, qd, lambda, reference)
+            .unwrap_or_else(|_| step::refused())
     }
 }

@@ -47,9 +47,32 @@ pub enum ForceFilter<R> {
     Coefficient(R),
 }
 
-/// Why a sampled controller could not be built.
+/// Why a controller could not be built: its gains, or the rate it is sampled at.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SamplingError {
+    /// A gain is not finite, or breaks the sign its law needs.
+    Gain {
+        /// The gain as the paper writes it (`C`, `ε1`, `Ŵ`, `G_f`, ...).
+        gain: &'static str,
+        /// The row at fault (from 0) of a vector or matrix gain.
+        row: Option<usize>,
+        /// The column at fault (from 0) of a matrix gain.
+        column: Option<usize>,
+        /// Its value.
+        value: f64,
+        /// What it must be, and why.
+        rule: &'static str,
+    },
+    /// The boundary layer grows faster than a sliding surface converges: the paper's
+    /// condition under eq. (29), `0 ≤ ε2 < c_i` for every slope, fails.
+    LayerGrowth {
+        /// ε2.
+        epsilon2: f64,
+        /// The slope it reaches (from 0).
+        index: usize,
+        /// That slope c_i.
+        slope: f64,
+    },
     /// The sampling period is not a positive finite number of seconds.
     Period(f64),
     /// G_f is not symmetric: entries (i, j) and (j, i) differ.
@@ -87,6 +110,31 @@ impl fmt::Display for SamplingError {
         const RULE: &str = "the sampled force loop λf ← λf + a (λm − λf) is stable iff \
                             0 < a (1 + g) < 2 for every eigenvalue g of G_f";
         match *self {
+            Self::Gain {
+                gain,
+                row,
+                column,
+                value,
+                rule,
+            } => {
+                write!(f, "the gain {gain}")?;
+                match (row, column) {
+                    (Some(i), Some(j)) => write!(f, "[({i}, {j})]")?,
+                    (Some(i), None) => write!(f, "[{i}]")?,
+                    _ => {}
+                }
+                write!(f, " = {value} must be {rule}")
+            }
+            Self::LayerGrowth {
+                epsilon2,
+                index,
+                slope,
+            } => write!(
+                f,
+                "the boundary layer growth ε2 = {epsilon2} must be below every sliding surface \
+                 slope (0 ≤ ε2 < c_i, the condition under eq. 29), but C[{index}] = {slope}: \
+                 lower ε2 or raise C"
+            ),
             Self::Period(h) => write!(
                 f,
                 "the sampling period must be a positive, finite number of seconds, not {h}"

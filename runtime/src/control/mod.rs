@@ -5,13 +5,16 @@
 
 mod ctc;
 mod force_loop;
+mod gains;
 mod ns_vsc;
+mod step;
 mod t_vsc;
 mod trajectory;
 
 pub use ctc::{Ctc, CtcController, CtcGains};
 pub use force_loop::{ForceFilter, ForceLoop, SamplingError};
 pub use ns_vsc::{NsVsc, NsVscController, NsVscGains};
+pub use step::{Signal, StepError};
 pub use t_vsc::{ModelErrorBounds, Surface, TVsc, TVscController, TVscGains};
 pub use trajectory::{PaperTrajectory, ReferenceSample, Trajectory};
 

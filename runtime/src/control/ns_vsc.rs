@@ -2,6 +2,9 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::force_loop::SamplingError;
+use super::gains::{self, non_negative, positive};
+use super::step::{self, StepError};
 use super::trajectory::ReferenceSample;
 use crate::{Plant, Real};
 
@@ -22,6 +25,26 @@ pub struct NsVscGains<R: Real, const N: usize> {
     pub n_hat: SMatrix<R, N, N>,
     /// Bounds Ĥ_i > |ΔH_i| of eq. (21).
     pub h_hat: SVector<R, N>,
+}
+
+impl<R: Real, const N: usize> NsVscGains<R, N> {
+    /// Checks the gains as [`NsVscController::new`] does: every value finite, C > 0,
+    /// ε1 ≥ 0, `0 ≤ ε2 < c_i` for every slope (the paper's condition under eq. 29), and
+    /// M̂, N̂, Ĥ ≥ 0.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError::Gain`] naming the first gain at fault and its condition, or
+    /// [`SamplingError::LayerGrowth`].
+    pub fn validate(&self) -> Result<(), SamplingError> {
+        gains::entries("C", &self.c, positive, gains::POSITIVE_SLOPE)?;
+        gains::scalar("ε1", self.epsilon1, non_negative, gains::LAYER_FLOOR)?;
+        gains::scalar("ε2", self.epsilon2, non_negative, gains::LAYER_GROWTH)?;
+        gains::layer_below_slopes(self.epsilon2, &self.c)?;
+        gains::entries("M̂", &self.m_hat, non_negative, gains::ERROR_BOUND)?;
+        gains::entries("N̂", &self.n_hat, non_negative, gains::ERROR_BOUND)?;
+        gains::entries("Ĥ", &self.h_hat, non_negative, gains::ERROR_BOUND)
+    }
 }
 
 /// Theorem 1: variable structure control of the nonsingular model `M q'' + H = K u`
@@ -53,12 +76,37 @@ pub struct NsVscController<Pl, R: Real, const N: usize> {
 
 impl<Pl, R: Real, const N: usize> NsVscController<Pl, R, N> {
     /// A controller of `plant` with `gains`.
-    pub const fn new(plant: Pl, gains: NsVscGains<R, N>) -> Self {
-        Self { plant, gains }
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError`] if a gain breaks [`NsVscGains::validate`].
+    pub fn new(plant: Pl, gains: NsVscGains<R, N>) -> Result<Self, SamplingError> {
+        gains.validate()?;
+        Ok(Self { plant, gains })
     }
 
     /// The control input for the measured `q`, `q'` (the contact force is not fed back
     /// by Theorem 1) and the reference sample.
+    ///
+    /// # Errors
+    ///
+    /// [`StepError`] if a reading or the reference is NaN or infinite, or the law is not
+    /// finite at them (a singular model at `q`).
+    pub fn try_step<const M: usize>(
+        &mut self,
+        q: &SVector<R, N>,
+        qd: &SVector<R, N>,
+        reference: &ReferenceSample<R, N, M>,
+    ) -> Result<SVector<R, N>, StepError>
+    where
+        Pl: NsVsc<R, N, M>,
+    {
+        step::readings(q, qd, None, reference)?;
+        step::finite_input(self.plant.ns_vsc(q, qd, reference, &self.gains))
+    }
+
+    /// [`NsVscController::try_step`] for a caller that handles a non-finite input
+    /// itself: a refused step returns NaN in every entry, never a finite input.
     pub fn step<const M: usize>(
         &mut self,
         q: &SVector<R, N>,
@@ -68,6 +116,7 @@ impl<Pl, R: Real, const N: usize> NsVscController<Pl, R, N> {
     where
         Pl: NsVsc<R, N, M>,
     {
-        self.plant.ns_vsc(q, qd, reference, &self.gains)
+        self.try_step(q, qd, reference)
+            .unwrap_or_else(|_| step::refused())
     }
 }

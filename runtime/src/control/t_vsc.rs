@@ -4,6 +4,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::force_loop::{ForceFilter, ForceLoop, SamplingError};
+use super::gains::{self, non_negative, positive};
+use super::step::{self, Signal, StepError};
 use super::trajectory::ReferenceSample;
 use crate::{Real, TransformedPlant};
 
@@ -67,6 +69,25 @@ impl<R: Real> TVscGains<R, 1, 1> {
             g_f: SMatrix::from([[R::from_f64(100.0)]]),
             surface: Surface::Proportional,
         }
+    }
+}
+
+impl<R: Real, const M: usize, const P: usize> TVscGains<R, M, P> {
+    /// Checks the gains as [`TVscController`] does when it is built: every value
+    /// finite, C > 0, ε1 ≥ 0, `0 ≤ ε2 < c_i` for every slope (the paper's condition
+    /// under eq. 29), Ŵ ≥ 0.
+    ///
+    /// # Errors
+    ///
+    /// [`SamplingError::Gain`] naming the first gain at fault and its condition, or
+    /// [`SamplingError::LayerGrowth`].
+    pub fn validate(&self) -> Result<(), SamplingError> {
+        gains::entries("C", &self.c, positive, gains::POSITIVE_SLOPE)?;
+        gains::scalar("ε1", self.epsilon1, non_negative, gains::LAYER_FLOOR)?;
+        gains::scalar("ε2", self.epsilon2, non_negative, gains::LAYER_GROWTH)?;
+        gains::layer_below_slopes(self.epsilon2, &self.c)?;
+        gains::entries("Ŵ", &self.w_hat, non_negative, gains::SWITCHING_BOUND)?;
+        gains::entries("G_f", &self.g_f, gains::any, gains::FINITE)
     }
 }
 
@@ -152,7 +173,8 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite, G_f breaks the rule
+    /// [`SamplingError`] if a gain breaks [`TVscGains::validate`], `period` is not
+    /// positive and finite, G_f breaks the rule
     /// of the digital force loop (G_f symmetric with every eigenvalue above −1), or the
     /// rate is so slow that even the exact model's boundary layer cannot be stable
     /// (`h k C ≥ 1.8`, [`SamplingError::ModelError`]).
@@ -164,15 +186,16 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     ///
     /// # Errors
     ///
-    /// [`SamplingError`] if `period` is not positive and finite, `filter` and G_f
-    /// break `0 < a (1 + g) < 2` for an eigenvalue g of G_f, or `h k C ≥ 1.8`
-    /// ([`SamplingError::ModelError`]).
+    /// [`SamplingError`] if a gain breaks [`TVscGains::validate`], `period` is not
+    /// positive and finite, `filter` and G_f break `0 < a (1 + g) < 2` for an
+    /// eigenvalue g of G_f, or `h k C ≥ 1.8` ([`SamplingError::ModelError`]).
     pub fn with_force_filter(
         plant: Pl,
         gains: TVscGains<R, M, P>,
         period: R,
         filter: ForceFilter<R>,
     ) -> Result<Self, SamplingError> {
+        gains.validate()?;
         Ok(Self {
             force: ForceLoop::new(filter, &gains.g_f, period)?,
             layer_floor: sampled_layer_floor(&gains, period, 1.0, 0.0).ok_or(
@@ -237,8 +260,51 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
 
     /// The control input to hold for the next period, from the measured `q`, `q'`,
     /// the force reading `lambda` and the reference sample: `t_vsc` with the filtered
-    /// force λf and the sampled boundary layer ([`TVscController::boundary_layer`]). Then advances the integral of `x2 − x2d` by one period (explicit
-    /// Euler, so `u` uses the integral up to the start of the step).
+    /// force λf and the sampled boundary layer ([`TVscController::boundary_layer`]).
+    /// Then advances the integral of `x2 − x2d` by one period (explicit Euler, so `u`
+    /// uses the integral up to the start of the step).
+    ///
+    /// # Errors
+    ///
+    /// [`StepError`] if a reading, the reference or the integral is NaN or infinite,
+    /// or the law is not finite at them (a singular model or chart at `q`). The
+    /// controller is then left as it was: the force filter and the integral keep their
+    /// values, so one bad reading does not spoil the steps after it.
+    pub fn try_step<const N: usize>(
+        &mut self,
+        q: &SVector<R, N>,
+        qd: &SVector<R, N>,
+        lambda: &SVector<R, M>,
+        reference: &ReferenceSample<R, P, M>,
+    ) -> Result<SVector<R, N>, StepError>
+    where
+        Pl: TVsc<R, N, M, P>,
+    {
+        step::readings(q, qd, Some(lambda), reference)?;
+        step::finite(Signal::Integral, &self.integral)?;
+        let mut force = self.force;
+        let filtered = force.update(lambda);
+        let gains = TVscGains {
+            epsilon1: self.boundary_layer(),
+            ..self.gains
+        };
+        let u = self
+            .plant
+            .t_vsc(q, qd, &filtered, reference, &self.integral, &gains);
+        let u = step::finite_input(u)?;
+        let (x2, _) = self.plant.chart(q, qd);
+        let error = x2.zip_map(&reference.position, |x, xd| x - xd);
+        let h = self.period;
+        let integral = self.integral.zip_map(&error, |i, e| i + e * h);
+        step::finite(Signal::Integral, &integral)?;
+        self.force = force;
+        self.integral = integral;
+        Ok(u)
+    }
+
+    /// [`TVscController::try_step`] for a caller that handles a non-finite input
+    /// itself: a refused step returns NaN in every entry (never a finite input) and
+    /// leaves the controller as it was.
     pub fn step<const N: usize>(
         &mut self,
         q: &SVector<R, N>,
@@ -249,19 +315,8 @@ impl<Pl, R: Real, const M: usize, const P: usize> TVscController<Pl, R, M, P> {
     where
         Pl: TVsc<R, N, M, P>,
     {
-        let filtered = self.force.update(lambda);
-        let gains = TVscGains {
-            epsilon1: self.boundary_layer(),
-            ..self.gains
-        };
-        let u = self
-            .plant
-            .t_vsc(q, qd, &filtered, reference, &self.integral, &gains);
-        let (x2, _) = self.plant.chart(q, qd);
-        let error = x2.zip_map(&reference.position, |x, xd| x - xd);
-        let h = self.period;
-        self.integral = self.integral.zip_map(&error, |i, e| i + e * h);
-        u
+        self.try_step(q, qd, lambda, reference)
+            .unwrap_or_else(|_| step::refused())
     }
 }
 

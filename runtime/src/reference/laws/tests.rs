@@ -979,7 +979,7 @@ fn ctc_and_ns_vsc_controllers_step_their_laws() {
         ForceFilter::Coefficient(1.0),
     )
     .unwrap();
-    let mut ns_vsc = NsVscController::new(reference_plant, ns_gains);
+    let mut ns_vsc = NsVscController::new(reference_plant, ns_gains).unwrap();
     for t in [0.0, 0.5, 1.7, 3.2] {
         let (q, qd) = paper_state(t);
         let lambda = SVector::from([3.0 + 0.1 * t]);
