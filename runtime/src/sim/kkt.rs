@@ -36,6 +36,62 @@ pub struct Acceleration<const N: usize, const M: usize> {
     pub lambda: SVector<f64, M>,
 }
 
+/// Why the dynamics at a state could not be solved: which matrix is singular or which
+/// quantity is not finite, at `q`.
+pub(super) fn diagnose<Pl, const N: usize, const M: usize>(
+    plant: &Pl,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    b: &SMatrix<f64, N, M>,
+    f_eq: &SVector<f64, N>,
+    rigid: bool,
+) -> String
+where
+    Pl: Plant<f64, N, M>,
+{
+    let at = format!("at q = {:?}, q' = {:?}", q.as_slice(), qd.as_slice());
+    let mass = plant.inertia(q);
+    if !mass.iter().all(|x| x.is_finite()) {
+        return format!("the plant's inertia M(q) is not finite {at}");
+    }
+    let Some(inverse) = mass
+        .try_inverse()
+        .filter(|m| m.iter().all(|x| x.is_finite()))
+    else {
+        return format!("the plant's inertia M(q) is singular {at}");
+    };
+    let jacobian = plant.jacobian(q);
+    if !jacobian.iter().all(|x| x.is_finite()) {
+        return format!("the constraint Jacobian J(q) is not finite {at}");
+    }
+    let a = jacobian * inverse * jacobian.transpose();
+    if rigid
+        && a.try_inverse()
+            .is_none_or(|a| !a.iter().all(|x| x.is_finite()))
+    {
+        return format!(
+            "A = J M⁻¹ Jᵀ is singular {at}: the constraint Jacobian J(q) has lost rank"
+        );
+    }
+    let closed = jacobian * inverse * (jacobian.transpose() + b);
+    if rigid
+        && closed
+            .try_inverse()
+            .is_none_or(|a| !a.iter().all(|x| x.is_finite()))
+    {
+        return format!(
+            "J M⁻¹ (Jᵀ + B) is singular {at}: the law's force feedback B = ∂u/∂λ cancels the contact"
+        );
+    }
+    if !f_eq.iter().all(|x| x.is_finite()) {
+        return format!("the disturbance F_eq is not finite {at}");
+    }
+    format!(
+        "the plant's bias F, constraint φ or velocity term J'q' is not finite {at}, or the \
+         contact force overflows"
+    )
+}
+
 /// Solves `[M, −(Jᵀ + B); J, 0] [q''; λ] = [u0 − F + F_eq; −γ − 2ζω J q' − ω² φ]`: the
 /// plant `M q'' + F = u + Jᵀ λ + F_eq` under `u = u0 + B λ` (B = 0 for a held u), with
 /// the constraint's second derivative under drift control. `None` if the system is

@@ -4,6 +4,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::kkt;
 use super::run::InvalidRun;
 use crate::{
     Ctc, CtcController, CtcGains, ForceFilter, ModelErrorBounds, NsVsc, NsVscController,
@@ -79,6 +80,55 @@ pub trait Law<const N: usize, const M: usize> {
     /// [`InvalidRun`] if the law cannot run at this period (a force loop that would be
     /// unstable, [`SamplingError`](crate::SamplingError)).
     fn sampled(&self, period: f64) -> Result<Self::Sampled, InvalidRun>;
+
+    /// Checks the law before a run in either mode (its gains, for the paper's laws).
+    ///
+    /// # Errors
+    ///
+    /// [`InvalidRun`] naming what is wrong.
+    fn validate(&self) -> Result<(), InvalidRun> {
+        Ok(())
+    }
+
+    /// Why the law's input is not finite at a finite state `(t, q)`: what in its
+    /// nominal model is singular there, if it can tell.
+    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+        format!("the law's input is not finite at q = {:?}", q.as_slice())
+    }
+}
+
+/// Why a transformed law (T-VSC, CTC) is not finite at `q`: its chart, or its model.
+fn diagnose_transformed<Pl, const N: usize, const M: usize, const P: usize>(
+    plant: &Pl,
+    q: &SVector<f64, N>,
+) -> String
+where
+    Pl: crate::TransformedPlant<f64, N, M, P>,
+{
+    if plant.transform(q).iter().all(|x| x.is_finite()) {
+        diagnose_nominal(plant, q)
+    } else {
+        format!(
+            "the law's chart D = ∂X/∂q is singular at q = {:?} (its transform T = D⁻¹ is \
+             not finite): the coordinates X = [φ; X2] do not chart the motion there",
+            q.as_slice()
+        )
+    }
+}
+
+/// Why a law's nominal model is not finite at `q`.
+fn diagnose_nominal<Pl, const N: usize, const M: usize>(plant: &Pl, q: &SVector<f64, N>) -> String
+where
+    Pl: crate::Plant<f64, N, M>,
+{
+    let zero = SVector::zeros();
+    let why = kkt::diagnose(plant, q, &zero, &SMatrix::zeros(), &zero, true);
+    format!("the law's nominal model: {why}")
+}
+
+/// [`InvalidRun`] from a gains' error.
+fn invalid_gains(e: crate::SamplingError) -> InvalidRun {
+    InvalidRun(format!("the law's gains are invalid: {e}"))
 }
 
 /// A prescribed input `u(t)`, independent of the state and the force.
@@ -173,6 +223,14 @@ where
             trajectory: self.trajectory.clone(),
         })
     }
+
+    fn validate(&self) -> Result<(), InvalidRun> {
+        self.gains.validate().map_err(invalid_gains)
+    }
+
+    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+        diagnose_transformed::<_, N, M, P>(&self.plant, q)
+    }
 }
 
 impl<Pl, T, const N: usize, const M: usize, const P: usize> SampledLaw<N, M>
@@ -256,6 +314,14 @@ where
             trajectory: self.trajectory.clone(),
         })
     }
+
+    fn validate(&self) -> Result<(), InvalidRun> {
+        self.gains.validate().map_err(invalid_gains)
+    }
+
+    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+        diagnose_transformed::<_, N, M, P>(&self.plant, q)
+    }
 }
 
 impl<Pl, T, const N: usize, const M: usize, const P: usize> SampledLaw<N, M>
@@ -304,10 +370,20 @@ where
     }
 
     fn sampled(&self, _period: f64) -> Result<Self::Sampled, InvalidRun> {
+        let controller = NsVscController::new(self.plant.clone(), self.gains)
+            .map_err(|e| InvalidRun(e.to_string()))?;
         Ok(Tracking {
-            controller: NsVscController::new(self.plant.clone(), self.gains),
+            controller,
             trajectory: self.trajectory.clone(),
         })
+    }
+
+    fn validate(&self) -> Result<(), InvalidRun> {
+        self.gains.validate().map_err(invalid_gains)
+    }
+
+    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+        diagnose_nominal(&self.plant, q)
     }
 }
 

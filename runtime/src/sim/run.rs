@@ -1,5 +1,6 @@
 //! Running a closed loop: options, the integrator, the recorded samples, divergence.
 
+use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -241,14 +242,14 @@ where
             "the initial state is not on the constraint: |φ(q0)| = {position:e}, |J q0'| = {velocity:e}"
         )));
     }
-    if !(options.t_end > 0.0 && options.output_step > 0.0) {
-        return Err(InvalidRun("t_end and output_step must be positive".into()));
-    }
+    check_run_options(options)?;
     check_robot_options(options)?;
+    law.validate()?;
     let closed = Closed {
         plant,
         options,
         stopped: None,
+        failure: RefCell::new(None),
     };
     match options.mode {
         Mode::Continuous => {
@@ -287,10 +288,9 @@ where
             }
             let mut controller = law.sampled(period)?;
             let internal = vec![0.0; law.internal_len()];
-            let Some((_, before)) = closed.closed_loop(law, 0.0, q0, qd0, &internal) else {
-                return Err(InvalidRun(
-                    "the closed loop is singular or non-finite at the initial state".into(),
-                ));
+            let before = match closed.closed_loop(law, 0.0, q0, qd0, &internal) {
+                Ok((_, before)) => before,
+                Err(why) => return Err(InvalidRun(format!("at the initial state, {why}"))),
             };
             Ok(closed.sampled(
                 &mut controller,
@@ -304,10 +304,53 @@ where
     }
 }
 
+/// Checks the horizon, the tolerances, the bound, the step budget and the drift control
+/// of `options`: all must be finite and positive (ζ, ω non-negative), else the
+/// integrator would fail at t = 0 with a misleading reason.
+fn check_run_options<const N: usize>(options: &Options<N>) -> Result<(), InvalidRun> {
+    let positive = [
+        ("t_end", options.t_end),
+        ("output_step", options.output_step),
+        ("rtol", options.rtol),
+        ("atol", options.atol),
+        ("bound", options.bound),
+    ];
+    for (name, value) in positive {
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(InvalidRun(format!(
+                "Options::{name} must be a positive, finite number, not {value}"
+            )));
+        }
+    }
+    if options.output_step > options.t_end {
+        return Err(InvalidRun(format!(
+            "Options::output_step = {} is longer than the run (t_end = {}): no sample would be \
+             recorded after t = 0",
+            options.output_step, options.t_end
+        )));
+    }
+    if options.max_steps == 0 {
+        return Err(InvalidRun(
+            "Options::max_steps must be at least 1: the integrator could take no step".into(),
+        ));
+    }
+    let drift = options.drift;
+    if !(drift.zeta >= 0.0
+        && drift.zeta.is_finite()
+        && drift.omega >= 0.0
+        && drift.omega.is_finite())
+    {
+        return Err(InvalidRun(format!(
+            "Options::drift needs a non-negative, finite damping ratio ζ and frequency ω, not {drift:?}"
+        )));
+    }
+    Ok(())
+}
+
 /// Checks the actuator limits, the noise and the contact of `options`.
 fn check_robot_options<const N: usize>(options: &Options<N>) -> Result<(), InvalidRun> {
     if let Some(limits) = &options.actuator_limits
-        && !limits.iter().all(|&l| l >= 0.0)
+        && !limits.iter().all(|&l| l >= 0.0 && !l.is_nan())
     {
         return Err(InvalidRun(format!(
             "every actuator limit must be a non-negative number, not {:?}",
@@ -337,11 +380,14 @@ fn check_robot_options<const N: usize>(options: &Options<N>) -> Result<(), Inval
     Ok(())
 }
 
-/// The true plant, the options, and the reason the integrator was stopped, if it was.
+/// The true plant, the options, the reason the integrator was stopped, if it was, and
+/// the last state at which the dynamics could not be evaluated (the integrator only
+/// sees NaN rates there, and fails later as "step size underflow").
 struct Closed<'a, Pl, const N: usize, const M: usize> {
     plant: &'a Pl,
     options: &'a Options<N>,
     stopped: Option<Divergence>,
+    failure: RefCell<Option<Divergence>>,
 }
 
 /// Integrates `system` from `t0` to `t1`, recording the state every `dx` (`Some`,
@@ -477,7 +523,8 @@ where
             .map_or_else(SVector::zeros, |f| f(t, q, qd))
     }
 
-    /// q'' and λ at `t` under `u = u0 + B λ`, for the rigid or the compliant contact.
+    /// q'' and λ at `t` under `u = u0 + B λ`, for the rigid or the compliant contact;
+    /// else what is singular or not finite.
     fn dynamics(
         &self,
         t: f64,
@@ -485,12 +532,30 @@ where
         qd: &SVector<f64, N>,
         u0: &SVector<f64, N>,
         b: &SMatrix<f64, N, M>,
-    ) -> Option<Acceleration<N, M>> {
+    ) -> Result<Acceleration<N, M>, String> {
         let f_eq = self.disturbance(t, q, qd);
-        match self.options.contact {
-            Contact::Rigid => kkt::solve(self.plant, q, qd, u0, b, &f_eq, self.options.drift),
-            Contact::Compliant(c) => kkt::solve_compliant(self.plant, q, qd, u0, b, &f_eq, c),
-        }
+        let (solved, rigid) = match self.options.contact {
+            Contact::Rigid => (
+                kkt::solve(self.plant, q, qd, u0, b, &f_eq, self.options.drift),
+                true,
+            ),
+            Contact::Compliant(c) => (
+                kkt::solve_compliant(self.plant, q, qd, u0, b, &f_eq, c),
+                false,
+            ),
+        };
+        solved.ok_or_else(|| {
+            if u0.iter().chain(b.iter()).all(|x| x.is_finite()) {
+                kkt::diagnose(self.plant, q, qd, b, &f_eq, rigid)
+            } else {
+                "the input u is not finite".into()
+            }
+        })
+    }
+
+    /// Keeps `why` as the reason the dynamics failed at `t`, for the integrator's error.
+    fn failed(&self, t: f64, why: String) {
+        *self.failure.borrow_mut() = Some(Divergence { t, reason: why });
     }
 
     /// q'', λ and u at `t` with the algebraic loop `u = u0 + B λ` solved.
@@ -501,10 +566,18 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         internal: &[f64],
-    ) -> Option<(Acceleration<N, M>, SVector<f64, N>)> {
+    ) -> Result<(Acceleration<N, M>, SVector<f64, N>), String> {
         let (u0, b) = law.affine(t, q, qd, internal);
+        let state_finite = q
+            .iter()
+            .chain(qd.iter())
+            .chain(internal)
+            .all(|x| x.is_finite());
+        if state_finite && !u0.iter().chain(b.iter()).all(|x| x.is_finite()) {
+            return Err(law.diagnose(t, q));
+        }
         let acceleration = self.dynamics(t, q, qd, &u0, &b)?;
-        Some((acceleration, u0 + b * acceleration.lambda))
+        Ok((acceleration, u0 + b * acceleration.lambda))
     }
 
     /// q'' and λ at `t` under a held `u`.
@@ -514,7 +587,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         u: &SVector<f64, N>,
-    ) -> Option<Acceleration<N, M>> {
+    ) -> Result<Acceleration<N, M>, String> {
         self.dynamics(t, q, qd, u, &SMatrix::zeros())
     }
 
@@ -596,14 +669,12 @@ where
                         u_commanded: u,
                     };
                     self.sample(t, (q, qd), signals)
+                        .ok_or_else(|| "the state left the bound or became non-finite".into())
                 });
             match sample {
-                Some(sample) => run.samples.push(sample),
-                None => {
-                    run.divergence = Some(Divergence {
-                        t,
-                        reason: "the state left the bound or became non-finite".into(),
-                    });
+                Ok(sample) => run.samples.push(sample),
+                Err(reason) => {
+                    run.divergence = Some(Divergence { t, reason });
                     return run;
                 }
             }
@@ -612,10 +683,10 @@ where
             // Whatever happened past the end does not count.
             _ if run.samples.len() == outputs => None,
             (_, Some(stopped)) => Some(stopped),
-            (Err(reason), None) => Some(Divergence {
+            (Err(reason), None) => Some(self.failure.take().unwrap_or_else(|| Divergence {
                 t: run.last_good().map_or(0.0, |s| s.t),
                 reason,
-            }),
+            })),
             (Ok(_), None) => None,
         };
         run
@@ -652,9 +723,12 @@ where
                 reason: reason.into(),
             };
             // The force now, under the input held over the last period.
-            let Some(before) = self.held(t, &q, &qd, &applied) else {
-                run.divergence = Some(stop("the plant's dynamics are singular or non-finite"));
-                return run;
+            let before = match self.held(t, &q, &qd, &applied) {
+                Ok(before) => before,
+                Err(why) => {
+                    run.divergence = Some(stop(&why));
+                    return run;
+                }
             };
             let sensed = match (options.force_sensor, mean_force) {
                 (ForceSensor::PeriodMean, Some(mean)) => mean,
@@ -672,9 +746,12 @@ where
                 return run;
             }
             if k % per_output == 0 {
-                let Some(after) = self.held(t, &q, &qd, &applied) else {
-                    run.divergence = Some(stop("the plant's dynamics are singular or non-finite"));
-                    return run;
+                let after = match self.held(t, &q, &qd, &applied) {
+                    Ok(after) => after,
+                    Err(why) => {
+                        run.divergence = Some(stop(&why));
+                        return run;
+                    }
                 };
                 let signals = Signals {
                     lambda: after.lambda,
@@ -713,7 +790,8 @@ where
                     y = end.clone();
                 }
                 (outcome, _, stopped) => {
-                    run.divergence = Some(stopped.unwrap_or_else(|| Divergence {
+                    let failure = self.failure.take();
+                    run.divergence = Some(stopped.or(failure).unwrap_or_else(|| Divergence {
                         t,
                         reason: outcome.err().unwrap_or_else(|| "no output".into()),
                     }));
@@ -724,8 +802,11 @@ where
         run
     }
 
-    /// Stops the integrator when the state is no longer finite or within the bound.
+    /// Stops the integrator when the state is no longer finite or within the bound. A
+    /// step was accepted, so a failure of the dynamics at a rejected trial state before
+    /// it no longer explains anything.
     fn check(&mut self, t: f64, y: &State) -> bool {
+        self.failure.get_mut().take();
         let bound = self.options.bound;
         let bad = y
             .iter()
@@ -763,10 +844,13 @@ where
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
         let (q, qd, internal) = split::<N>(y);
-        let Some((acceleration, _)) = self.closed.closed_loop(self.law, t, &q, &qd, internal)
-        else {
-            dy.fill(f64::NAN);
-            return;
+        let acceleration = match self.closed.closed_loop(self.law, t, &q, &qd, internal) {
+            Ok((acceleration, _)) => acceleration,
+            Err(why) => {
+                self.closed.failed(t, why);
+                dy.fill(f64::NAN);
+                return;
+            }
         };
         for i in 0..N {
             dy[i] = qd[i];
@@ -793,9 +877,13 @@ where
 {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
         let (q, qd, _) = split::<N>(y);
-        let Some(acceleration) = self.closed.held(t, &q, &qd, &self.u) else {
-            dy.fill(f64::NAN);
-            return;
+        let acceleration = match self.closed.held(t, &q, &qd, &self.u) {
+            Ok(acceleration) => acceleration,
+            Err(why) => {
+                self.closed.failed(t, why);
+                dy.fill(f64::NAN);
+                return;
+            }
         };
         for i in 0..N {
             dy[i] = qd[i];
