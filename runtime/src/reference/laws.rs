@@ -233,4 +233,6 @@ where
 }
 
 #[cfg(test)]
+mod faults;
+#[cfg(test)]
 mod tests;

@@ -36,60 +36,102 @@ pub struct Acceleration<const N: usize, const M: usize> {
     pub lambda: SVector<f64, M>,
 }
 
-/// Why the dynamics at a state could not be solved: which matrix is singular or which
-/// quantity is not finite, at `q`.
+/// What a failed solve needed of the model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Solve {
+    /// The rigid contact's KKT matrix `[M, −(Jᵀ + B); J, 0]` invertible.
+    Rigid,
+    /// The compliant contact's M invertible.
+    Compliant,
+    /// A law's projection of eq. (5)-(6): M and `A = J M⁻¹ Jᵀ` invertible.
+    Projection,
+}
+
+/// Why the dynamics at `q` could not be solved for `solve`: which matrix is singular or
+/// which quantity is not finite, `at` saying where (`"at q = ..."`).
 pub(super) fn diagnose<Pl, const N: usize, const M: usize>(
     plant: &Pl,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
     b: &SMatrix<f64, N, M>,
     f_eq: &SVector<f64, N>,
-    rigid: bool,
+    solve: Solve,
+    at: &str,
 ) -> String
 where
     Pl: Plant<f64, N, M>,
 {
-    let at = format!("at q = {:?}, q' = {:?}", q.as_slice(), qd.as_slice());
+    let finite = |x: &f64| x.is_finite();
+    let invertible = |a: DMatrix<f64>| a.try_inverse().is_some_and(|a| a.iter().all(finite));
     let mass = plant.inertia(q);
-    if !mass.iter().all(|x| x.is_finite()) {
+    if !mass.iter().all(finite) {
         return format!("the plant's inertia M(q) is not finite {at}");
     }
-    let Some(inverse) = mass
-        .try_inverse()
-        .filter(|m| m.iter().all(|x| x.is_finite()))
-    else {
-        return format!("the plant's inertia M(q) is singular {at}");
-    };
     let jacobian = plant.jacobian(q);
-    if !jacobian.iter().all(|x| x.is_finite()) {
+    if !jacobian.iter().all(finite) {
         return format!("the constraint Jacobian J(q) is not finite {at}");
     }
-    let a = jacobian * inverse * jacobian.transpose();
-    if rigid
-        && a.try_inverse()
-            .is_none_or(|a| !a.iter().all(|x| x.is_finite()))
-    {
-        return format!(
-            "A = J M⁻¹ Jᵀ is singular {at}: the constraint Jacobian J(q) has lost rank"
-        );
+    let inverse = mass.try_inverse().filter(|m| m.iter().all(finite));
+    let rank_lost = |inverse: &SMatrix<f64, N, N>| {
+        !invertible(dynamic(&(jacobian * inverse * jacobian.transpose())))
+    };
+    match (solve, inverse) {
+        (Solve::Compliant | Solve::Projection, None) => {
+            return format!("the plant's inertia M(q) is singular {at}");
+        }
+        (Solve::Projection, Some(inverse)) if rank_lost(&inverse) => {
+            return format!(
+                "A = J M⁻¹ Jᵀ is singular {at}: the constraint Jacobian J(q) has lost rank"
+            );
+        }
+        (Solve::Rigid, _) if !invertible(kkt_matrix(&mass, &jacobian, b)) => {
+            return match inverse {
+                None => format!(
+                    "the plant's inertia M(q) is singular {at}, and the constraint does not \
+                     make up for it (M must be positive definite on the tangent space J q' = 0)"
+                ),
+                Some(inverse) if rank_lost(&inverse) => format!(
+                    "A = J M⁻¹ Jᵀ is singular {at}: the constraint Jacobian J(q) has lost rank"
+                ),
+                Some(_) => format!(
+                    "J M⁻¹ (Jᵀ + B) is singular {at}: the law's force feedback B = ∂u/∂λ \
+                     cancels the contact"
+                ),
+            };
+        }
+        _ => {}
     }
-    let closed = jacobian * inverse * (jacobian.transpose() + b);
-    if rigid
-        && closed
-            .try_inverse()
-            .is_none_or(|a| !a.iter().all(|x| x.is_finite()))
-    {
-        return format!(
-            "J M⁻¹ (Jᵀ + B) is singular {at}: the law's force feedback B = ∂u/∂λ cancels the contact"
-        );
-    }
-    if !f_eq.iter().all(|x| x.is_finite()) {
+    if !f_eq.iter().all(finite) {
         return format!("the disturbance F_eq is not finite {at}");
     }
     format!(
         "the plant's bias F, constraint φ or velocity term J'q' is not finite {at}, or the \
-         contact force overflows"
+         accelerations overflow"
     )
+}
+
+/// A static matrix as a dynamic one.
+fn dynamic<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> DMatrix<f64> {
+    DMatrix::from_column_slice(R, C, a.as_slice())
+}
+
+/// `[M, −(Jᵀ + B); J, 0]`.
+fn kkt_matrix<const N: usize, const M: usize>(
+    mass: &SMatrix<f64, N, N>,
+    jacobian: &SMatrix<f64, M, N>,
+    b: &SMatrix<f64, N, M>,
+) -> DMatrix<f64> {
+    let coupling = -(jacobian.transpose() + b);
+    let mut system = DMatrix::zeros(N + M, N + M);
+    for i in 0..N {
+        for j in 0..N {
+            system[(i, j)] = mass[(i, j)];
+        }
+        for j in 0..M {
+            system[(i, N + j)] = coupling[(i, j)];
+            system[(N + j, i)] = jacobian[(j, i)];
+        }
+    }
+    system
 }
 
 /// Solves `[M, −(Jᵀ + B); J, 0] [q''; λ] = [u0 − F + F_eq; −γ − 2ζω J q' − ω² φ]`: the
@@ -110,17 +152,7 @@ where
 {
     let mass = plant.inertia(q);
     let jacobian = plant.jacobian(q);
-    let coupling = -(jacobian.transpose() + b);
-    let mut system = DMatrix::zeros(N + M, N + M);
-    for i in 0..N {
-        for j in 0..N {
-            system[(i, j)] = mass[(i, j)];
-        }
-        for j in 0..M {
-            system[(i, N + j)] = coupling[(i, j)];
-            system[(N + j, i)] = jacobian[(j, i)];
-        }
-    }
+    let system = kkt_matrix(&mass, &jacobian, b);
     let dynamics = u0 - plant.bias(q, qd) + f_eq;
     let velocity = jacobian * qd;
     let constraint = -plant.jacobian_dot_qdot(q, qd)

@@ -90,9 +90,9 @@ pub trait Law<const N: usize, const M: usize> {
         Ok(())
     }
 
-    /// Why the law's input is not finite at a finite state `(t, q)`: what in its
-    /// nominal model is singular there, if it can tell.
-    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+    /// Why the law's input is not finite at a finite state `q`: what in its nominal
+    /// model is singular there, if it can tell.
+    fn diagnose(&self, q: &SVector<f64, N>) -> String {
         format!("the law's input is not finite at q = {:?}", q.as_slice())
     }
 }
@@ -121,8 +121,15 @@ fn diagnose_nominal<Pl, const N: usize, const M: usize>(plant: &Pl, q: &SVector<
 where
     Pl: crate::Plant<f64, N, M>,
 {
-    let zero = SVector::zeros();
-    let why = kkt::diagnose(plant, q, &zero, &SMatrix::zeros(), &zero, true);
+    let at = format!("at q = {:?}", q.as_slice());
+    let why = kkt::diagnose(
+        plant,
+        q,
+        &SMatrix::zeros(),
+        &SVector::zeros(),
+        kkt::Solve::Projection,
+        &at,
+    );
     format!("the law's nominal model: {why}")
 }
 
@@ -228,7 +235,7 @@ where
         self.gains.validate().map_err(invalid_gains)
     }
 
-    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+    fn diagnose(&self, q: &SVector<f64, N>) -> String {
         diagnose_transformed::<_, N, M, P>(&self.plant, q)
     }
 }
@@ -319,7 +326,7 @@ where
         self.gains.validate().map_err(invalid_gains)
     }
 
-    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+    fn diagnose(&self, q: &SVector<f64, N>) -> String {
         diagnose_transformed::<_, N, M, P>(&self.plant, q)
     }
 }
@@ -382,7 +389,7 @@ where
         self.gains.validate().map_err(invalid_gains)
     }
 
-    fn diagnose(&self, _t: f64, q: &SVector<f64, N>) -> String {
+    fn diagnose(&self, q: &SVector<f64, N>) -> String {
         diagnose_nominal(&self.plant, q)
     }
 }

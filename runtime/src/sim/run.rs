@@ -534,28 +534,33 @@ where
         b: &SMatrix<f64, N, M>,
     ) -> Result<Acceleration<N, M>, String> {
         let f_eq = self.disturbance(t, q, qd);
-        let (solved, rigid) = match self.options.contact {
+        let (solved, solve) = match self.options.contact {
             Contact::Rigid => (
                 kkt::solve(self.plant, q, qd, u0, b, &f_eq, self.options.drift),
-                true,
+                kkt::Solve::Rigid,
             ),
             Contact::Compliant(c) => (
                 kkt::solve_compliant(self.plant, q, qd, u0, b, &f_eq, c),
-                false,
+                kkt::Solve::Compliant,
             ),
         };
         solved.ok_or_else(|| {
             if u0.iter().chain(b.iter()).all(|x| x.is_finite()) {
-                kkt::diagnose(self.plant, q, qd, b, &f_eq, rigid)
+                let at = format!("at q = {:?}, q' = {:?}", q.as_slice(), qd.as_slice());
+                kkt::diagnose(self.plant, q, b, &f_eq, solve, &at)
             } else {
                 "the input u is not finite".into()
             }
         })
     }
 
-    /// Keeps `why` as the reason the dynamics failed at `t`, for the integrator's error.
-    fn failed(&self, t: f64, why: String) {
-        *self.failure.borrow_mut() = Some(Divergence { t, reason: why });
+    /// Keeps `why` as the reason the dynamics failed at `(t, y)`, for the integrator's
+    /// error, if `y` is finite: a non-finite trial state only follows from an earlier
+    /// failure, which explains it.
+    fn failed(&self, t: f64, y: &State, why: String) {
+        if y.iter().all(|x| x.is_finite()) {
+            *self.failure.borrow_mut() = Some(Divergence { t, reason: why });
+        }
     }
 
     /// q'', λ and u at `t` with the algebraic loop `u = u0 + B λ` solved.
@@ -574,7 +579,7 @@ where
             .chain(internal)
             .all(|x| x.is_finite());
         if state_finite && !u0.iter().chain(b.iter()).all(|x| x.is_finite()) {
-            return Err(law.diagnose(t, q));
+            return Err(law.diagnose(q));
         }
         let acceleration = self.dynamics(t, q, qd, &u0, &b)?;
         Ok((acceleration, u0 + b * acceleration.lambda))
@@ -847,7 +852,7 @@ where
         let acceleration = match self.closed.closed_loop(self.law, t, &q, &qd, internal) {
             Ok((acceleration, _)) => acceleration,
             Err(why) => {
-                self.closed.failed(t, why);
+                self.closed.failed(t, y, why);
                 dy.fill(f64::NAN);
                 return;
             }
@@ -880,7 +885,7 @@ where
         let acceleration = match self.closed.held(t, &q, &qd, &self.u) {
             Ok(acceleration) => acceleration,
             Err(why) => {
-                self.closed.failed(t, why);
+                self.closed.failed(t, y, why);
                 dy.fill(f64::NAN);
                 return;
             }
