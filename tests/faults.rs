@@ -59,21 +59,28 @@ fn t_vsc_gains(x: &[f64], surface: Surface) -> (Vector1<f64>, TVscGains<f64, 1, 
     )
 }
 
-fn t_vsc(surface: Surface) -> impl Fn(&PaperPlant, &[f64]) -> Vec<f64> {
-    move |plant, x| {
-        let (q, qd, lambda, reference) = transformed_inputs(x);
-        let (integral, gains) = t_vsc_gains(x, surface);
-        let mut out = plant
-            .t_vsc(&q, &qd, &lambda, &reference, &integral, &gains)
-            .as_slice()
-            .to_vec();
-        out.extend(
-            plant
-                .t_vsc_force_sensitivity(&q, &qd, &lambda, &reference, &integral, &gains)
-                .iter(),
-        );
-        out
-    }
+/// T-VSC and its force sensitivity with the `surface`.
+fn t_vsc(plant: &PaperPlant, x: &[f64], surface: Surface) -> Vec<f64> {
+    let (q, qd, lambda, reference) = transformed_inputs(x);
+    let (integral, gains) = t_vsc_gains(x, surface);
+    let mut out = plant
+        .t_vsc(&q, &qd, &lambda, &reference, &integral, &gains)
+        .as_slice()
+        .to_vec();
+    out.extend(
+        plant
+            .t_vsc_force_sensitivity(&q, &qd, &lambda, &reference, &integral, &gains)
+            .iter(),
+    );
+    out
+}
+
+fn t_vsc_proportional(plant: &PaperPlant, x: &[f64]) -> Vec<f64> {
+    t_vsc(plant, x, Surface::Proportional)
+}
+
+fn t_vsc_integral(plant: &PaperPlant, x: &[f64]) -> Vec<f64> {
+    t_vsc(plant, x, Surface::Integral)
 }
 
 /// ... then G_v, G_d, G_f (12 inputs).
@@ -169,13 +176,11 @@ proptest! {
     ) {
         let plant = PaperPlant::default();
         let [t_vsc_inputs, ctc_inputs, ns_vsc_inputs] = inputs(x2, x2_dot, lambda, t, integral);
-        let proportional = t_vsc(Surface::Proportional);
-        let integral_surface = t_vsc(Surface::Integral);
-        let laws: [(&str, &dyn Fn(&PaperPlant, &[f64]) -> Vec<f64>, &Vec<f64>); 4] = [
-            ("t_vsc, proportional", &proportional, &t_vsc_inputs),
-            ("t_vsc, integral", &integral_surface, &t_vsc_inputs),
-            ("ctc", &(ctc as Law), &ctc_inputs),
-            ("ns_vsc", &(ns_vsc as Law), &ns_vsc_inputs),
+        let laws: [(&str, Law, &Vec<f64>); 4] = [
+            ("t_vsc, proportional", t_vsc_proportional, &t_vsc_inputs),
+            ("t_vsc, integral", t_vsc_integral, &t_vsc_inputs),
+            ("ctc", ctc, &ctc_inputs),
+            ("ns_vsc", ns_vsc, &ns_vsc_inputs),
         ];
         for (name, law, good) in laws {
             let u = law(&plant, good);
@@ -202,7 +207,7 @@ fn a_nan_boundary_layer_is_not_the_sgn_law() {
     let mut x = t_vsc_inputs;
     (x[11], x[12]) = (f64::NAN, f64::NAN);
     assert!(
-        t_vsc(Surface::Proportional)(&plant, &x)[..2]
+        t_vsc_proportional(&plant, &x)[..2]
             .iter()
             .all(|u| u.is_nan())
     );
