@@ -63,9 +63,13 @@ pub trait Real:
     fn sign(self) -> Self;
     /// `self` with the sign of `sign`.
     fn copysign(self, sign: Self) -> Self;
-    /// The smaller of two values; if one is NaN, the other (C's `fmin`).
+    /// The smaller of two values: `self` if `self < other`, else `other`; one `minsd` on
+    /// x86-64, never a jump (C's `fmin` needs a NaN fix-up that the compiler may emit as
+    /// a conditional jump). With a NaN, `other`; so the boundary layer's
+    /// `sat(z) = min(1, max(−1, z))` passes a NaN `z` through.
     fn min(self, other: Self) -> Self;
-    /// The larger of two values; if one is NaN, the other (C's `fmax`).
+    /// The larger of two values: `self` if `self > other`, else `other` (`maxsd`); with
+    /// a NaN, `other`.
     fn max(self, other: Self) -> Self;
 }
 
@@ -187,11 +191,11 @@ macro_rules! impl_real {
             }
             #[inline(always)]
             fn min(self, other: Self) -> Self {
-                $t::min(self, other)
+                select::$t(self, other, select::Order::Min)
             }
             #[inline(always)]
             fn max(self, other: Self) -> Self {
-                $t::max(self, other)
+                select::$t(self, other, select::Order::Max)
             }
         }
     };
@@ -204,6 +208,83 @@ impl_real!(
     f32, sqrtf, sinf, cosf, tanf, expf, logf, powf, asinf, acosf, atanf, atan2f, sinhf, coshf,
     tanhf
 );
+
+/// `a < b ? a : b` and `a > b ? a : b` as one instruction. On x86-64 the `minsd`/`maxsd`
+/// (`minss`/`maxss`) intrinsics: written as a compare and select, LLVM may vectorise the
+/// compare and then pick the lane with a conditional jump (it did in the three-link
+/// arm's `ns_vsc`), and `f64::min`'s NaN fix-up may become a `jp`.
+mod select {
+    /// Which of the two.
+    #[derive(Clone, Copy, PartialEq, Eq)]
+    pub(super) enum Order {
+        Min,
+        Max,
+    }
+
+    #[inline(always)]
+    pub(super) fn f64(a: f64, b: f64, order: Order) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        // SAFETY: the intrinsics need SSE2, which this cfg requires (and x86-64 always
+        // has); they only compute on registers.
+        unsafe {
+            use core::arch::x86_64::{_mm_cvtsd_f64, _mm_max_sd, _mm_min_sd, _mm_set_sd};
+            let (a, b) = (_mm_set_sd(a), _mm_set_sd(b));
+            _mm_cvtsd_f64(match order {
+                Order::Min => _mm_min_sd(a, b),
+                Order::Max => _mm_max_sd(a, b),
+            })
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+        match order {
+            Order::Min => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
+            Order::Max => {
+                if a > b {
+                    a
+                } else {
+                    b
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn f32(a: f32, b: f32, order: Order) -> f32 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        // SAFETY: the intrinsics need SSE2, which this cfg requires (and x86-64 always
+        // has); they only compute on registers.
+        unsafe {
+            use core::arch::x86_64::{_mm_cvtss_f32, _mm_max_ss, _mm_min_ss, _mm_set_ss};
+            let (a, b) = (_mm_set_ss(a), _mm_set_ss(b));
+            _mm_cvtss_f32(match order {
+                Order::Min => _mm_min_ss(a, b),
+                Order::Max => _mm_max_ss(a, b),
+            })
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+        match order {
+            Order::Min => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
+            Order::Max => {
+                if a > b {
+                    a
+                } else {
+                    b
+                }
+            }
+        }
+    }
+}
 
 /// `x^n` by repeated squaring; with a constant `n` (as in generated code) the loop
 /// unrolls to multiplications.
@@ -238,9 +319,15 @@ mod tests {
     }
 
     #[test]
-    fn min_and_max_ignore_nan_like_c() {
-        assert_eq!(Real::min(f64::NAN, 1.0), 1.0);
-        assert_eq!(Real::max(2.0, f64::NAN), 2.0);
+    fn min_and_max_select_and_pass_a_nan_second_operand_through() {
         assert_eq!(Real::min(-1.0_f32, 1.0), -1.0);
+        assert_eq!(Real::max(-1.0_f64, 1.0), 1.0);
+        assert_eq!(Real::min(f64::NAN, 1.0), 1.0);
+        assert!(Real::min(1.0, f64::NAN).is_nan());
+        assert!(Real::max(-1.0, f64::NAN).is_nan());
+        // The saturation sat(z) = min(1, max(−1, z)) as the generated laws write it.
+        let sat = |z: f64| Real::min(1.0, Real::max(-1.0, z));
+        assert_eq!((sat(3.0), sat(-3.0), sat(0.5)), (1.0, -1.0, 0.5));
+        assert!(sat(f64::NAN).is_nan());
     }
 }

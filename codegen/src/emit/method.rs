@@ -84,7 +84,7 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
 /// argument it reads (the parameters of `self` and the surface weight aside), added to
 /// every entry of its result: `x · 0` is ±0 for a finite `x` and NaN for a NaN or
 /// infinite one, so a law given a non-finite input returns a non-finite result instead
-/// of a finite lie (the boundary layer's `min`/`max` ignore NaN like C's, and an
+/// of a finite lie (the boundary layer's `max(ε1, ε2 |e|)` passes over a NaN ε1, and an
 /// infinite ε or integral saturates to a finite input), and otherwise its result
 /// unchanged (`u + ±0 = u`), without a branch. Bound before the inputs, which may shadow
 /// the arguments; `taint` is a reserved name ([`crate::items::reserved`]).
