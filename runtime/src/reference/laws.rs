@@ -236,4 +236,6 @@ where
 }
 
 #[cfg(test)]
+mod faults;
+#[cfg(test)]
 mod tests;
