@@ -45,6 +45,14 @@ pub trait Plant<R: Real, const N: usize, const M: usize> {
 
 /// A [`Plant`] with free coordinates `x2 = X2(q)` (`P = N − M` of them), and the
 /// transformed model of eq. (8)-(12) for `x = X(q) = [φ(q); X2(q)]`.
+#[diagnostic::on_unimplemented(
+    message = "`{Self}` has no transformed model for these sizes",
+    label = "no free coordinates x2 = X2(q) for this plant",
+    note = "a plant gets its transformed model (eq. 8-12) from the `tangent` field of its \
+            `plant!` declaration: if it has none, add `tangent: [X2_1, ...]`, one \
+            expression of the coordinates per free coordinate (n − m of them); if it has \
+            one, check the sizes: N coordinates, M constraints and P = N − M tangent entries"
+)]
 pub trait TransformedPlant<R: Real, const N: usize, const M: usize, const P: usize>:
     Plant<R, N, M>
 {
