@@ -502,3 +502,40 @@ fn invalid_gains_are_invalid_runs_in_either_mode() {
         );
     }
 }
+
+vsc::plant! {
+    /// The paper's plant with a chart that folds at q2 = ±1: X2 = q2 − q2³/3 has
+    /// ∂X2/∂q2 = 1 − q2² = 0 there, so D = [1, −2 q2; 0, 1 − q2²] is singular.
+    pub struct FoldedChart {
+        coordinates: [q1, q2],
+        velocities: [dq1, dq2],
+        parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+        inertia: [[alpha, 0.0], [0.0, beta]],
+        bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+        constraint: [q1 - q2.powi(2)],
+        tangent: [q2 - q2.powi(3) / 3.0],
+    }
+}
+
+#[test]
+fn a_singular_chart_of_the_law_is_named() {
+    // q2 = −1: on the constraint and at the fold of the law's chart.
+    let (q0, qd0) = (Vector2::new(1.0, -1.0), Vector2::new(0.0, 0.0));
+    let law = TVscLaw {
+        plant: FoldedChart::default(),
+        gains: TVscGains::paper_example(),
+        trajectory: PaperTrajectory,
+        force_filter: ForceFilter::Deadbeat,
+        model_error: ModelErrorBounds::default(),
+    };
+    let run = simulate(&PaperPlant::default(), &law, &q0, &qd0, &short()).unwrap();
+    let divergence = run
+        .divergence
+        .expect("the law's chart is singular at the start");
+    assert!(
+        divergence
+            .reason
+            .starts_with("the law's chart D = ∂X/∂q is singular at q = [1.0, -1.0]"),
+        "{divergence}"
+    );
+}
