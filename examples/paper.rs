@@ -19,8 +19,6 @@
 //!    gains; the 1 kHz runs also go to `<ctc|vsc>-paper-1000hz.csv`, t at each sample.
 //!    Then the error that refuses the raw reading (a = 1) at G_f = 100.
 
-#[path = "common/csv.rs"]
-mod csv;
 #[path = "common/output.rs"]
 mod output;
 #[path = "common/paper_example.rs"]
@@ -37,7 +35,10 @@ use std::time::{Duration, Instant};
 use vsc::nalgebra::{SMatrix, Vector2};
 use vsc::reference::Reference;
 use vsc::sim::{Mode, Run};
-use vsc::{ForceFilter, ModelErrorBounds, Plant, TVscController, TVscGains, TransformedPlant};
+use vsc::{
+    ForceFilter, ModelErrorBounds, PaperTrajectory, Plant, TVscController, TVscGains,
+    TransformedPlant,
+};
 
 use paper_example::{Controller, Metrics, reference};
 use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
@@ -124,7 +125,8 @@ fn main() -> Result<(), Box<dyn Error>> {
                 format!("{}-{}-{rate}hz.csv", o.controller.name(), o.case.name)
             }
         };
-        csv::write_run(&dir.join(name), &o.run)?;
+        o.run
+            .save_tracking_csv(&PaperPlant::default(), &PaperTrajectory, &dir.join(name))?;
     }
     let on_paper_case = |c: Controller| {
         outcomes
@@ -157,8 +159,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         );
     }
     println!(
-        "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 every 1 ms; every 4 ms at 250 Hz) and Figs. 1-5 \
-         in {}",
+        "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 and the tracking x2,dx2,x2d,dx2d,ddx2d,lambda_d \
+         every 1 ms; every 4 ms at 250 Hz) and Figs. 1-5 in {}",
         dir.display()
     );
     Ok(())

@@ -15,8 +15,6 @@
 //! `tool.r10`). Prints the tracking and force errors; writes one CSV per controller and
 //! the figures to `target/vsc-urdf-arm/`.
 
-#[path = "common/csv.rs"]
-mod csv;
 #[path = "common/output.rs"]
 mod output;
 #[path = "common/plot.rs"]
@@ -275,7 +273,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     let (ctc, vsc) = (ctc?, vsc?);
     for (controller, run) in Controller::BOTH.into_iter().zip([&ctc, &vsc]) {
         table.push(row(controller, run));
-        csv::write_run(&dir.join(format!("{}.csv", controller.file())), run)?;
+        let path = dir.join(format!("{}.csv", controller.file()));
+        run.save_tracking_csv(&Arm6::default(), &Circle, &path)?;
     }
     draw_figures(&dir, &ctc, &vsc)?;
     println!(

@@ -11,8 +11,6 @@
 //! wall x = d with a constant force. Prints a table of the largest errors and inputs;
 //! writes one CSV per run and the figures to `target/vsc-wall/`.
 
-#[path = "common/csv.rs"]
-mod csv;
 #[path = "common/output.rs"]
 mod output;
 #[path = "common/plot.rs"]
@@ -237,7 +235,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             speed = run.samples.iter().fold(speed, |s, x| s.max(x.qd.amax()));
             table.push(row(controller, case, run));
             let name = format!("{}-{}.csv", controller.file(), case.name);
-            csv::write_run(&dir.join(name), run)?;
+            run.save_tracking_csv(&WallArm::default(), &Slide, &dir.join(name))?;
         }
         draw_figures(&dir, case, &ctc, &vsc)?;
     }

@@ -36,7 +36,7 @@ pub use control::{
     TVscController, TVscGains, Trajectory,
 };
 pub use nalgebra;
-pub use parameters::{OverScalar, Parameters};
+pub use parameters::{Named, OverScalar, Parameters};
 pub use plant::{Plant, TransformedPlant};
 pub use raw::{DynamicsReader, ModelScalar, RawEnergies, RawMatrices, RawModel, RawTangent};
 pub use real::Real;

@@ -1,5 +1,6 @@
-//! Generic access to a plant's parameters, for tools that vary them (switching
-//! bounds over parameter ranges, parameter sweeps).
+//! Generic access to what a plant's declaration names: its parameters, for tools that
+//! vary them (switching bounds over parameter ranges, parameter sweeps), and its
+//! coordinates and velocities, for tools that label them (a run's CSV columns).
 
 use crate::Real;
 
@@ -12,6 +13,36 @@ pub trait Parameters<R: Real, const K: usize>: Sized {
     fn parameters(&self) -> [R; K];
     /// The plant with these parameter values.
     fn with_parameters(values: [R; K]) -> Self;
+}
+
+/// The `N` coordinates and velocities of a plant by their declared names (for a URDF
+/// plant, its joints'), in order. `vsc::plant!` implements it.
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc_derive::plant;
+///
+/// plant! {
+///     pub struct Bead {
+///         coordinates: [x, y],
+///         velocities: [dx, dy],
+///         parameters: { m: 1.0 },
+///         inertia: [[m, 0.0], [0.0, m]],
+///         bias: [0.0, 9.81 * m],
+///         constraint: [y - x.powi(2)],
+///     }
+/// }
+/// use vsc::Named;
+/// assert_eq!(Bead::<f64>::COORDINATES, ["x", "y"]);
+/// assert_eq!(Bead::<f64>::VELOCITIES, ["dx", "dy"]);
+/// ```
+pub trait Named<const N: usize> {
+    /// The coordinates' names.
+    const COORDINATES: [&'static str; N];
+    /// The velocities' names.
+    const VELOCITIES: [&'static str; N];
 }
 
 /// The same plant over another scalar: `Pl::Over<S>` is `Pl` with `S` in place of its

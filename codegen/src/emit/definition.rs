@@ -73,8 +73,9 @@ pub fn definition(spec: &PlantSpec) -> TokenStream {
     }
 }
 
-/// `vsc::Parameters`: the parameters as an array, in declaration order; and
-/// `vsc::OverScalar`: the same plant over another scalar.
+/// `vsc::Parameters`: the parameters as an array, in declaration order;
+/// `vsc::Named`: the coordinates' and velocities' names; and `vsc::OverScalar`: the
+/// same plant over another scalar.
 pub(super) fn parameters_impl(spec: &PlantSpec) -> TokenStream {
     let name = &spec.name;
     let parameters = &spec.parameters.value;
@@ -93,6 +94,9 @@ pub(super) fn parameters_impl(spec: &PlantSpec) -> TokenStream {
         )
     };
     let unused = parameters.is_empty().then(|| quote!(let [] = values;));
+    let n = count(spec.coordinates.value.len());
+    let coordinates = spec.coordinates.value.iter().map(ToString::to_string);
+    let velocities = spec.velocities.value.iter().map(ToString::to_string);
     quote! {
         #[automatically_derived]
         impl<R: ::vsc::Real> ::vsc::Parameters<R, #k> for #name<R> {
@@ -106,6 +110,12 @@ pub(super) fn parameters_impl(spec: &PlantSpec) -> TokenStream {
                 #unused
                 #construct
             }
+        }
+
+        #[automatically_derived]
+        impl<R: ::vsc::Real> ::vsc::Named<#n> for #name<R> {
+            const COORDINATES: [&'static str; #n] = [#(#coordinates),*];
+            const VELOCITIES: [&'static str; #n] = [#(#velocities),*];
         }
 
         #[automatically_derived]

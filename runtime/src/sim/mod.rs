@@ -23,6 +23,7 @@
 //! The contact is rigid (KKT) or compliant (a stiff spring-damper along the constraint
 //! normal, [`Compliance`]), in either mode.
 
+mod csv;
 mod kkt;
 mod laws;
 mod run;
