@@ -539,3 +539,42 @@ fn a_singular_chart_of_the_law_is_named() {
         "{divergence}"
     );
 }
+
+/// The paper's reference until 0.5 s, then a NaN position: a trajectory that breaks.
+#[derive(Clone, Copy)]
+struct BrokenAfterHalfASecond;
+
+impl Trajectory<f64, 1, 1> for BrokenAfterHalfASecond {
+    fn sample(&self, t: f64) -> ReferenceSample<f64, 1, 1> {
+        let mut sample: ReferenceSample<f64, 1, 1> = PaperTrajectory.sample(t);
+        if t >= 0.5 {
+            sample.position[0] = f64::NAN;
+        }
+        sample
+    }
+}
+
+#[test]
+fn a_sampled_law_that_refuses_its_step_is_named_with_the_reason() {
+    let (q0, qd0) = paper_start();
+    let law = TVscLaw {
+        plant: PaperPlant::default(),
+        gains: TVscGains::paper_example(),
+        trajectory: BrokenAfterHalfASecond,
+        force_filter: ForceFilter::Deadbeat,
+        model_error: ModelErrorBounds::default(),
+    };
+    let sampled = Options {
+        mode: Mode::Sampled { rate: 1000.0 },
+        ..short()
+    };
+    let run = simulate(&PaperPlant::default(), &law, &q0, &qd0, &sampled).unwrap();
+    let divergence = run.divergence.expect("the law refuses the step at 0.5 s");
+    assert!((divergence.t - 0.5).abs() < 1e-9, "{divergence}");
+    assert!(
+        divergence
+            .reason
+            .starts_with("the law refused the step: the reference position[0] = NaN"),
+        "{divergence}"
+    );
+}

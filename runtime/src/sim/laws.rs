@@ -8,7 +8,7 @@ use super::kkt;
 use super::run::InvalidRun;
 use crate::{
     Ctc, CtcController, CtcGains, ForceFilter, ModelErrorBounds, NsVsc, NsVscController,
-    NsVscGains, TVsc, TVscController, TVscGains, Trajectory,
+    NsVscGains, StepError, TVsc, TVscController, TVscGains, Trajectory,
 };
 
 /// What a digital controller reads at a control instant: the measured coordinates,
@@ -29,6 +29,18 @@ pub struct Reading<const N: usize, const M: usize> {
 pub trait SampledLaw<const N: usize, const M: usize> {
     /// The input to hold from `t` for one period, given `reading`.
     fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N>;
+
+    /// [`SampledLaw::step`], or why the law refused the reading (the controllers'
+    /// `try_step`), which the simulator then reports with its time. By default `step`,
+    /// never refused.
+    ///
+    /// # Errors
+    ///
+    /// The law's [`StepError`]: a non-finite reading, or a non-finite input at finite
+    /// readings.
+    fn try_step(&mut self, t: f64, reading: &Reading<N, M>) -> Result<SVector<f64, N>, StepError> {
+        Ok(self.step(t, reading))
+    }
 }
 
 impl<F, const N: usize, const M: usize> SampledLaw<N, M> for F
@@ -251,6 +263,12 @@ where
         self.controller
             .step(&reading.q, &reading.qd, &reading.lambda, &reference)
     }
+
+    fn try_step(&mut self, t: f64, reading: &Reading<N, M>) -> Result<SVector<f64, N>, StepError> {
+        let reference = self.trajectory.sample(t);
+        self.controller
+            .try_step(&reading.q, &reading.qd, &reading.lambda, &reference)
+    }
 }
 
 /// Theorem 2 / Corollary 3 with a nominal `plant` tracking `trajectory`; in continuous
@@ -342,6 +360,12 @@ where
         self.controller
             .step(&reading.q, &reading.qd, &reading.lambda, &reference)
     }
+
+    fn try_step(&mut self, t: f64, reading: &Reading<N, M>) -> Result<SVector<f64, N>, StepError> {
+        let reference = self.trajectory.sample(t);
+        self.controller
+            .try_step(&reading.q, &reading.qd, &reading.lambda, &reference)
+    }
 }
 
 /// Theorem 1 with a nominal `plant` tracking the joint trajectory `trajectory`; it does
@@ -403,5 +427,11 @@ where
     fn step(&mut self, t: f64, reading: &Reading<N, M>) -> SVector<f64, N> {
         let reference = self.trajectory.sample(t);
         self.controller.step(&reading.q, &reading.qd, &reference)
+    }
+
+    fn try_step(&mut self, t: f64, reading: &Reading<N, M>) -> Result<SVector<f64, N>, StepError> {
+        let reference = self.trajectory.sample(t);
+        self.controller
+            .try_step(&reading.q, &reading.qd, &reference)
     }
 }

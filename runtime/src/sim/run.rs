@@ -740,7 +740,13 @@ where
                 _ => before.lambda,
             };
             let reading = sensors.read(&q, &qd, &sensed);
-            let commanded = controller.step(t, &reading);
+            let commanded = match controller.try_step(t, &reading) {
+                Ok(commanded) => commanded,
+                Err(refused) => {
+                    run.divergence = Some(stop(&format!("the law refused the step: {refused}")));
+                    return run;
+                }
+            };
             let (clipped, saturated) = saturate(&commanded, options.actuator_limits.as_ref());
             applied = clipped;
             if k < periods {
