@@ -1,17 +1,22 @@
 //! The paper's controllers as laws the generated plant implements ([`NsVsc`], [`TVsc`],
-//! [`Ctc`]), their gains, reference trajectories, and controller types that hold gains
-//! and state and compute `u` once per sampling period, with the digital force loop's
-//! filter ([`ForceFilter`]).
+//! [`Ctc`]), their gains, reference trajectories (the paper's, and primitives that hold,
+//! ramp or move along a minimum-jerk quintic), and controller types that hold gains and
+//! state and compute `u` once per sampling period, with the digital force loop's filter
+//! ([`ForceFilter`]).
 
 mod ctc;
 mod force_loop;
 mod ns_vsc;
+mod primitives;
 mod t_vsc;
 mod trajectory;
 
 pub use ctc::{Ctc, CtcController, CtcGains};
 pub use force_loop::{ForceFilter, ForceLoop, SamplingError};
 pub use ns_vsc::{NsVsc, NsVscController, NsVscGains};
+pub use primitives::{
+    ConstantTrajectory, LinearTrajectory, MinimumJerkTrajectory, TrajectoryError,
+};
 pub use t_vsc::{ModelErrorBounds, Surface, TVsc, TVscController, TVscGains};
 pub use trajectory::{PaperTrajectory, ReferenceSample, Trajectory};
 
