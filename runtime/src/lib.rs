@@ -25,14 +25,17 @@ mod real;
 #[cfg(feature = "reference")]
 pub mod reference;
 pub mod robot;
+#[cfg(feature = "std")]
+pub mod setup;
 #[cfg(feature = "sim")]
 pub mod sim;
 pub mod trig;
 
 pub use control::{
-    Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, ModelErrorBounds, NsVsc, NsVscController,
-    NsVscGains, PaperTrajectory, ReferenceSample, SamplingError, Surface, TVsc, TVscController,
-    TVscGains, Trajectory,
+    ConstantTrajectory, Ctc, CtcController, CtcGains, ForceFilter, ForceLoop, LinearTrajectory,
+    MinimumJerkTrajectory, ModelErrorBounds, NsVsc, NsVscController, NsVscGains, PaperTrajectory,
+    ReferenceSample, SamplingError, Surface, TVsc, TVscController, TVscGains, Trajectory,
+    TrajectoryError,
 };
 pub use nalgebra;
 pub use parameters::{OverScalar, Parameters};
