@@ -23,11 +23,11 @@ mod table;
 use std::error::Error;
 use std::path::Path;
 
-use vsc::Parameters;
 use vsc::bounds::{
-    BoundsError, Certification, Certified, Interval, SlidingBox, TransformedSample, certify_sliding,
+    Certification, Certified, Interval, SlidingBox, TransformedSample, certify_sliding,
 };
 use vsc::nalgebra::{Matrix1, Vector1, Vector2};
+use vsc::setup::ParameterBox;
 use vsc::sim::{CtcLaw, InvalidRun, Options, Run, Sample, TVscLaw, friction, simulate};
 use vsc::{
     CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
@@ -127,10 +127,11 @@ const BUDGET: usize = 20_000;
 /// reference's range, the error boxes and the friction bound (Corollary 3); with the
 /// bound itself, for the printout.
 fn certified_w_hat()
--> Result<(TVscGains<f64, 1, 1>, Certified<TransformedSample<2, 1, 6>>), BoundsError> {
+-> Result<(TVscGains<f64, 1, 1>, Certified<TransformedSample<2, 1, 6>>), Box<dyn Error>> {
     let nominal = WallArm::default();
-    let mut parameters = nominal.parameters().map(Interval::point);
-    parameters[1] = Interval::new(1.0, Case::ALL[1].m2);
+    let parameters = ParameterBox::nominal(&nominal)
+        .with("m2", Interval::new(1.0, Case::ALL[1].m2))?
+        .intervals();
     let span = Slide::AMPLITUDE;
     let motion = SlidingBox {
         reference: [Interval::new(Slide::CENTER - span, Slide::CENTER + span)],

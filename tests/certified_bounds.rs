@@ -14,6 +14,7 @@ use vsc::bounds::{
     nonsingular_bounds_on_manifold, transformed_bounds,
 };
 use vsc::nalgebra::{SVector, Vector1, Vector2, Vector3};
+use vsc::setup::ParameterBox;
 use vsc::{NsVscGains, Parameters, Surface, TVscGains, TransformedPlant};
 
 /// The paper's box: |x2|, |x2'|, |x2''| ≤ 1.
@@ -211,10 +212,11 @@ where
 
 /// The two-link arm on the wall, masses ±30 %, around the tool height 0.6.
 fn wall_arm_box() -> ([Interval; 6], TransformedBox<2, 1>) {
-    let nominal = WallArm::default().parameters();
-    let mut parameters = nominal.map(Interval::point);
-    parameters[0] = Interval::new(0.7, 1.3);
-    parameters[1] = Interval::new(0.7, 1.3);
+    let parameters = ParameterBox::nominal(&WallArm::default())
+        .with("m1", Interval::new(0.7, 1.3))
+        .and_then(|masses| masses.with("m2", Interval::new(0.7, 1.3)))
+        .expect("WallArm declares m1 and m2")
+        .intervals();
     let motion = TransformedBox {
         x2: [Interval::new(0.4, 0.8)],
         x2_dot: [Interval::symmetric(0.5)],
@@ -227,11 +229,14 @@ fn wall_arm_box() -> ([Interval; 6], TransformedBox<2, 1>) {
 
 /// The three-link arm on its line, masses ±20 %, around the tool position 1.0.
 fn planar_arm3_box() -> ([Interval; 9], TransformedBox<3, 1>) {
-    let nominal = PlanarArm3::default().parameters();
-    let mut parameters = nominal.map(Interval::point);
-    for k in 0..3 {
-        parameters[k] = Interval::new(0.8 * nominal[k], 1.2 * nominal[k]);
-    }
+    let arm = PlanarArm3::default();
+    let masses = |m: f64| Interval::new(0.8 * m, 1.2 * m);
+    let parameters = ParameterBox::nominal(&arm)
+        .with("m1", masses(arm.m1))
+        .and_then(|b| b.with("m2", masses(arm.m2)))
+        .and_then(|b| b.with("m3", masses(arm.m3)))
+        .expect("PlanarArm3 declares m1, m2 and m3")
+        .intervals();
     let motion = TransformedBox {
         x2: [Interval::new(0.9, 1.1)],
         x2_dot: [Interval::symmetric(0.5)],
