@@ -22,6 +22,15 @@
 //!
 //! The contact is rigid (KKT) or compliant (a stiff spring-damper along the constraint
 //! normal, [`Compliance`]), in either mode.
+//!
+//! The initial state must satisfy the constraint, `φ(q0) = 0` and `J q0' = 0` to 1e-9
+//! ([`simulate`] refuses it otherwise). [`project_state`](crate::setup::project_state)
+//! puts a guess there (joint angles near the intended configuration and any velocity),
+//! and [`manifold_point`](crate::bounds::manifold_point) finds `q0` for given free
+//! coordinates `x2`, with `q0' = T [0; x2']`.
+//! [`ConstantTrajectory`](crate::ConstantTrajectory),
+//! [`LinearTrajectory`](crate::LinearTrajectory) and
+//! [`MinimumJerkTrajectory`](crate::MinimumJerkTrajectory) are references for the law.
 
 mod kkt;
 mod laws;
