@@ -174,11 +174,19 @@ impl<R: Real, const L: usize, const M: usize> Move<R, L, M> {
         })
     }
 
-    /// `τ = t / duration` clamped to `[0, 1]`.
+    /// `τ = t / duration` clamped to `[0, 1]`; NaN for a NaN `t` (which then reaches
+    /// every output, where the law or the simulator reports it, rather than silently
+    /// holding a point as `Real::max` would: it ignores NaN).
     fn phase(&self, t: R) -> R {
-        (t / self.duration)
-            .max(R::from_f64(0.0))
-            .min(R::from_f64(1.0))
+        let (zero, one) = (R::from_f64(0.0), R::from_f64(1.0));
+        let tau = t / self.duration;
+        if tau < zero {
+            zero
+        } else if tau > one {
+            one
+        } else {
+            tau
+        }
     }
 
     /// The sample with path parameter `s` and its time derivatives `ds`, `dds` (with
@@ -197,7 +205,8 @@ impl<R: Real, const L: usize, const M: usize> Move<R, L, M> {
 
 /// From `from` to `to` at constant velocity `(to − from) / duration` over
 /// `0 ≤ t < duration`, holding `from` before and `to` after (zero acceleration; the
-/// velocity jumps at both ends), commanding `force` throughout.
+/// velocity jumps at both ends), commanding `force` throughout. A NaN `t` gives NaN
+/// samples.
 ///
 /// # Example
 ///
@@ -261,8 +270,12 @@ impl<R: Real, const L: usize, const M: usize> LinearTrajectory<R, L, M> {
 impl<R: Real, const L: usize, const M: usize> Trajectory<R, L, M> for LinearTrajectory<R, L, M> {
     fn sample(&self, t: R) -> ReferenceSample<R, L, M> {
         let s = self.path.phase(t);
-        let moving = t >= R::from_f64(0.0) && t < self.path.duration;
-        let ds = R::from_f64(if moving { 1.0 } else { 0.0 });
+        let resting = t < R::from_f64(0.0) || t >= self.path.duration;
+        let ds = R::from_f64(match (t.to_f64().is_nan(), resting) {
+            (true, _) => f64::NAN,
+            (false, true) => 0.0,
+            (false, false) => 1.0,
+        });
         self.path.sample(s, ds, R::from_f64(0.0))
     }
 }
@@ -271,7 +284,8 @@ impl<R: Real, const L: usize, const M: usize> Trajectory<R, L, M> for LinearTraj
 /// `from + (to − from) s(τ)`, `τ = t / duration`, `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵`, with
 /// zero velocity and acceleration at both ends (so the reference is twice continuously
 /// differentiable, holding `from` before and `to` after), commanding `force`
-/// throughout. The peak speed is `1.875 |to − from| / duration`, at `τ = 1/2`.
+/// throughout. The peak speed is `1.875 |to − from| / duration`, at `τ = 1/2`. A NaN
+/// `t` gives NaN samples.
 ///
 /// # Example
 ///
@@ -457,6 +471,28 @@ mod tests {
             assert_eq!(sample.velocity, Vector3::zeros(), "t = {t}");
             assert_eq!(sample.acceleration, Vector3::zeros(), "t = {t}");
         }
+    }
+
+    #[test]
+    fn a_nan_time_gives_nan_samples_not_a_held_point() {
+        let ramp = LinearTrajectory::new(from(), to(), DURATION, force()).unwrap();
+        let reach = MinimumJerkTrajectory::new(from(), to(), DURATION, force()).unwrap();
+        for sample in [ramp.sample(f64::NAN), reach.sample(f64::NAN)] {
+            assert!(
+                sample.position.iter().all(|x| x.is_nan()),
+                "{}",
+                sample.position
+            );
+            assert!(
+                sample.velocity.iter().any(|x| x.is_nan()),
+                "{}",
+                sample.velocity
+            );
+        }
+        // Infinite times are the ends, held.
+        assert!((reach.sample(f64::INFINITY).position - to()).amax() < 1e-15);
+        assert_eq!(reach.sample(f64::NEG_INFINITY).position, from());
+        assert_eq!(ramp.sample(f64::INFINITY).velocity, Vector3::zeros());
     }
 
     #[test]
