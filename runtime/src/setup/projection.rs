@@ -149,8 +149,8 @@ impl fmt::Display for ProjectionError {
             ),
             Self::PlantNotFinite { what, q } => write!(
                 f,
-                "the plant's {what} is not finite at q = {q:?}: start from a guess where the \
-                 model is defined"
+                "the plant's {what} is not finite at q = {q:?}: check the plant's parameters, \
+                 or start from a guess where the model is defined"
             ),
             Self::Singular { q, iteration } => write!(
                 f,
@@ -165,7 +165,7 @@ impl fmt::Display for ProjectionError {
             } => write!(
                 f,
                 "the projection onto the constraint manifold did not converge after \
-                 {iterations} steps: |φ(q)| = {residual:e} at q = {q:?}; the constraint may \
+                 {iterations} steps: |φ(q)| = {residual:.3e} at q = {q:?}; the constraint may \
                  have no solution near the guess (a target out of reach?): check the guess \
                  and the plant's parameters"
             ),
