@@ -23,6 +23,10 @@ pub trait Plant<R: Real, const N: usize, const M: usize> {
     /// `γ(q, q') = J'(q) q'`, the velocity term of eq. (4).
     fn jacobian_dot_qdot(&self, q: &SVector<R, N>, qd: &SVector<R, N>) -> SVector<R, M>;
     /// The contact force `λ = (J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (F − u) − J'q')` of eq. (5).
+    ///
+    /// Its sign: the constraint acts on the plant as `Jᵀ λ`, so `λ_i > 0` pushes along
+    /// `+∇φ_i`, and writing `−φ_i` flips it. A tool pressing on the wall `x = d` from
+    /// the left with `φ = x − d` has `λ < 0`: the wall pushes back along `−x`.
     fn contact_force(
         &self,
         q: &SVector<R, N>,
