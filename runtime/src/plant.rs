@@ -11,6 +11,36 @@ use crate::Real;
 /// `vsc::plant!` implements it with straight-line code derived by CasADi; the
 /// numeric reference (`vsc::reference::Reference`, feature `reference`) implements it
 /// a second, independent way.
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc_derive::plant;
+///
+/// plant! {
+///     /// A bead of mass m on the wire y = x² under gravity; x is its free coordinate.
+///     pub struct Bead {
+///         coordinates: [x, y],
+///         velocities: [dx, dy],
+///         parameters: { m: 1.0 },
+///         inertia: [[m, 0.0], [0.0, m]],
+///         bias: [0.0, 9.81 * m],
+///         constraint: [y - x.powi(2)],
+///         tangent: [x],
+///     }
+/// }
+/// use vsc::nalgebra::Vector2;
+/// use vsc::Plant;
+///
+/// let bead = Bead::<f64>::default();
+/// let (q, qd) = (Vector2::new(0.5, 0.25), Vector2::new(1.0, 1.0)); // on y = x²
+/// assert_eq!(bead.constraint(&q)[0], 0.0);
+/// assert_eq!(bead.jacobian(&q) * qd, vsc::nalgebra::Vector1::new(0.0));
+/// // Held still by u = F, the wire carries no load: λ = 0 (eq. 5).
+/// let lambda = bead.contact_force(&q, &Vector2::zeros(), &Vector2::new(0.0, 9.81));
+/// assert!(lambda[0].abs() < 1e-12);
+/// ```
 pub trait Plant<R: Real, const N: usize, const M: usize> {
     /// The inertia matrix `M(q)`, eq. (1).
     fn inertia(&self, q: &SVector<R, N>) -> SMatrix<R, N, N>;
@@ -49,6 +79,35 @@ pub trait Plant<R: Real, const N: usize, const M: usize> {
 
 /// A [`Plant`] with free coordinates `x2 = X2(q)` (`P = N − M` of them), and the
 /// transformed model of eq. (8)-(12) for `x = X(q) = [φ(q); X2(q)]`.
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # use vsc_derive::plant;
+/// # plant! {
+/// #     /// A bead of mass m on the wire y = x² under gravity; x is its free coordinate.
+/// #     pub struct Bead {
+/// #         coordinates: [x, y],
+/// #         velocities: [dx, dy],
+/// #         parameters: { m: 1.0 },
+/// #         inertia: [[m, 0.0], [0.0, m]],
+/// #         bias: [0.0, 9.81 * m],
+/// #         constraint: [y - x.powi(2)],
+/// #         tangent: [x],
+/// #     }
+/// # }
+/// use vsc::nalgebra::Vector2;
+/// use vsc::TransformedPlant;
+///
+/// let bead = Bead::<f64>::default();
+/// let (q, qd) = (Vector2::new(0.5, 0.25), Vector2::new(1.0, 1.0));
+/// let (x2, x2_dot) = bead.chart(&q, &qd);
+/// assert_eq!((x2[0], x2_dot[0]), (0.5, 1.0));
+/// // T = D⁻¹ with D = [∂φ/∂q; ∂X2/∂q] = [[−2x, 1], [1, 0]].
+/// let t = bead.transform(&q);
+/// assert!((t - vsc::nalgebra::Matrix2::new(0.0, 1.0, 1.0, 1.0)).amax() < 1e-15);
+/// ```
 #[diagnostic::on_unimplemented(
     message = "`{Self}` has no transformed model for these sizes",
     label = "no free coordinates x2 = X2(q) for this plant",

@@ -21,6 +21,34 @@ pub struct ReferenceSample<R: Real, const L: usize, const M: usize> {
 }
 
 /// A reference trajectory: the sample at time `t`.
+///
+/// `L` is the length of the reference (`P` for the free coordinates of T-VSC and CTC,
+/// `N` for NS-VSC's joint reference), `M` that of the desired contact force. Ready-made:
+/// [`PaperTrajectory`], [`crate::ConstantTrajectory`], [`crate::LinearTrajectory`],
+/// [`crate::MinimumJerkTrajectory`].
+///
+/// # Example
+///
+/// ```
+/// use vsc_runtime::nalgebra::Vector1;
+/// use vsc_runtime::{ReferenceSample, Trajectory};
+///
+/// /// x2d = sin t, pressing with 5 N.
+/// struct Wave;
+///
+/// impl Trajectory<f64, 1, 1> for Wave {
+///     fn sample(&self, t: f64) -> ReferenceSample<f64, 1, 1> {
+///         ReferenceSample {
+///             position: Vector1::new(t.sin()),
+///             velocity: Vector1::new(t.cos()),
+///             acceleration: Vector1::new(-t.sin()),
+///             force: Vector1::new(5.0),
+///         }
+///     }
+/// }
+///
+/// assert_eq!(Wave.sample(0.0).velocity[0], 1.0);
+/// ```
 pub trait Trajectory<R: Real, const L: usize, const M: usize> {
     /// The reference at time `t`.
     fn sample(&self, t: R) -> ReferenceSample<R, L, M>;

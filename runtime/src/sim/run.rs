@@ -218,7 +218,46 @@ impl fmt::Display for InvalidRun {
 impl std::error::Error for InvalidRun {}
 
 /// Simulates the true `plant` under `law` from `(q0, qd0)`, which must satisfy the
-/// constraint (`φ(q0) = 0`, `J q0' = 0`, to 1e-9).
+/// constraint (`φ(q0) = 0`, `J q0' = 0`, to 1e-9; [`crate::setup::project_state`] puts
+/// a guess there).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc_derive::plant;
+///
+/// plant! {
+///     pub struct Bead {
+///         coordinates: [x, y],
+///         velocities: [dx, dy],
+///         parameters: { m: 1.0 },
+///         inertia: [[m, 0.0], [0.0, m]],
+///         bias: [0.0, 9.81 * m],
+///         constraint: [y - x.powi(2)],
+///         tangent: [x],
+///     }
+/// }
+/// use vsc::nalgebra::Vector2;
+/// use vsc::sim::{Mode, Options, TVscLaw, simulate};
+/// use vsc::{ForceFilter, ModelErrorBounds, PaperTrajectory, TVscGains};
+///
+/// // The model says m = 1; the true bead is twice as heavy.
+/// let law = TVscLaw {
+///     plant: Bead::default(),
+///     gains: TVscGains::paper_example(),
+///     trajectory: PaperTrajectory, // x2d = t/2 − 1, λ_d = 3
+///     force_filter: ForceFilter::Deadbeat,
+///     model_error: ModelErrorBounds::default(),
+/// };
+/// let options = Options { t_end: 1.0, mode: Mode::Sampled { rate: 1000.0 }, ..Options::default() };
+/// let (q0, qd0) = (Vector2::new(-1.0, 1.0), Vector2::new(0.5, -1.0)); // on y = x²
+/// let run = simulate(&Bead { m: 2.0 }, &law, &q0, &qd0, &options)?;
+/// assert!(run.divergence.is_none());
+/// let last = run.last_good().unwrap();
+/// assert!((last.q[0] - (-0.5)).abs() < 0.01); // x tracks x2d(1) = −0.5
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 ///
