@@ -5,3 +5,8 @@
 
 pub use vsc_derive::plant;
 pub use vsc_runtime::*;
+
+/// `docs/TUTORIAL.md`, whose code blocks `cargo test --doc` compiles and runs.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/TUTORIAL.md")]
+pub struct Tutorial;
