@@ -35,6 +35,9 @@
 mod csv;
 mod kkt;
 mod laws;
+#[cfg(feature = "plot")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
+pub mod plot;
 mod run;
 
 pub use kkt::{Acceleration, Baumgarte, Compliance};
