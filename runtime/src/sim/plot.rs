@@ -6,7 +6,9 @@
 //! SVG backend (vector, so anti-aliased by the viewer; text as `<text>` elements) or
 //! `.png` through its bitmap backend. The bitmap backend strokes lines without
 //! anti-aliasing, so a PNG is rendered at [`SUPERSAMPLING`] times its size and
-//! averaged down. Text is drawn in DejaVu Sans, embedded: no system font is assumed.
+//! averaged down. Text is drawn in DejaVu Sans, embedded: no system font is assumed;
+//! in a PNG it is laid out by this module (plotters' bitmap text drops each glyph's
+//! side bearing, which opens gaps inside words).
 //!
 //! The reference is drawn first, thin, dashed and grey, so that a run that tracks it
 //! lies visibly on top of it; the runs follow in the order given.
@@ -58,6 +60,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{Color as _, FontStyle, register_font};
 
 use super::{Run, Sample};
+
+mod glyphs;
 
 /// The size of a figure, in pixels of a PNG (user units of an SVG).
 pub const SIZE: (u32, u32) = (1100, 600);
@@ -331,8 +335,9 @@ impl Figure {
         let big_w = w * s as usize;
         let mut big = vec![0u8; big_w * h * s as usize * 3];
         {
-            let root =
-                BitMapBackend::with_buffer(&mut big, (SIZE.0 * s, SIZE.1 * s)).into_drawing_area();
+            let font = ab_glyph::FontRef::try_from_slice(dejavu::sans::regular())?;
+            let inner = BitMapBackend::with_buffer(&mut big, (SIZE.0 * s, SIZE.1 * s));
+            let root = glyphs::Glyphs { inner, font }.into_drawing_area();
             self.draw(&root, s)?;
             root.present()?;
         }
@@ -693,7 +698,7 @@ mod tests {
     #[test]
     fn a_png_has_the_requested_size() {
         let run = run();
-        let figure = Figure::new("u", 0.0..10.0, "u (N)")
+        let figure = Figure::new("Displacement input u", 0.0..10.0, "u (N)")
             .with(Curve::of_run("u", &run, |s| s.u[0], Color::VSC))
             .with_actuator_limits(Some(&SVector::from([1.5])), 0);
         assert_eq!(figure.limits.len(), 2);
