@@ -12,7 +12,8 @@
 //!    model α = β = γ = 1, on three true plants: nominal (1, 1, 1), the paper's
 //!    (2, 2, 2) and low (0.1, 0.1, 0.1), in continuous mode (the paper's closed loop,
 //!    eq. 62-63 and 67-68). A table of the largest errors and inputs; one CSV per run
-//!    and the paper's Figs. 1-5 (the (2, 2, 2) case) in `target/vsc-paper/`.
+//!    and the paper's Figs. 1-5 (the (2, 2, 2) case), with Figs. 6-7 of the q₂ and λ
+//!    errors on a log scale, as PNG and SVG in `target/vsc-paper/`.
 //! 3. In the same table, both controllers on the paper's case as digital controllers
 //!    at 1 kHz and 250 Hz (input held for one period, the force reading through the
 //!    deadbeat filter of docs/MATH.md, "The digital force loop"), with the paper's
@@ -23,8 +24,6 @@
 mod output;
 #[path = "common/paper_example.rs"]
 mod paper_example;
-#[path = "common/plot.rs"]
-mod plot;
 #[path = "common/table.rs"]
 mod table;
 
@@ -34,14 +33,14 @@ use std::time::{Duration, Instant};
 
 use vsc::nalgebra::{SMatrix, Vector2};
 use vsc::reference::Reference;
-use vsc::sim::{Mode, Run};
+use vsc::sim::plot::{Color, Curve, Figure};
+use vsc::sim::{Mode, Run, Sample};
 use vsc::{
     ForceFilter, ModelErrorBounds, PaperTrajectory, Plant, TVscController, TVscGains,
     TransformedPlant,
 };
 
 use paper_example::{Controller, Metrics, reference};
-use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
 use table::{Table, sci};
 
 vsc::plant! {
@@ -160,7 +159,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     println!(
         "\nCSVs (t,q1,q2,dq1,dq2,lambda,u1,u2 and the tracking x2,dx2,x2d,dx2d,ddx2d,lambda_d \
-         every 1 ms; every 4 ms at 250 Hz) and Figs. 1-5 in {}",
+         every 1 ms; every 4 ms at 250 Hz) and Figs. 1-7 (PNG and SVG) in {}",
         dir.display()
     );
     Ok(())
@@ -221,7 +220,8 @@ fn table(outcomes: &[Outcome]) -> Table {
 }
 
 /// Figs. 1-5 of the paper: q1, q2, λ, u1, u2 of both controllers on one true plant,
-/// each beside its desired value.
+/// each beside its desired value; Figs. 6-7: the q2 and λ errors on a log scale. Each
+/// as PNG and SVG.
 fn draw_figures(dir: &Path, ctc: &Outcome, vsc: &Outcome) -> Result<(), Box<dyn Error>> {
     let truth = ctc.case.truth();
     let v = ctc.case.value;
@@ -251,21 +251,60 @@ fn draw_figures(dir: &Path, ctc: &Outcome, vsc: &Outcome) -> Result<(), Box<dyn 
         ("fig5-u2", "Fig. 5. Input u₂", "u₂", |s| s.u[1], Desired::U2),
     ];
     for (file, title, y_label, signal, desired) in figures {
-        let times = vsc.run.samples.iter().map(|s| s.t);
-        let figure = Figure {
-            title: format!("{title}, α = β = γ = {v}"),
-            t_range: 0.0..4.0,
-            y_label: y_label.to_owned(),
-            curves: vec![
-                Curve::of_run("CTC", &ctc.run, signal, CTC_COLOR, true),
-                Curve::of_run("VSC", &vsc.run, signal, VSC_COLOR, false),
-                Curve::desired(
-                    desired.label(),
-                    times.map(|t| (t, desired.value(&truth, t))).collect(),
-                ),
-            ],
-        };
-        figure.save(&dir.join(format!("{file}.png")))?;
+        let figure = Figure::new(&format!("{title}, α = β = γ = {v}"), 0.0..4.0, y_label)
+            .with(Curve::of_run("CTC", &ctc.run, signal, Color::CTC).clipped())
+            .with(Curve::of_run("VSC", &vsc.run, signal, Color::VSC))
+            .with(Curve::reference(desired.label(), &vsc.run, |t| {
+                desired.value(&truth, t)
+            }));
+        save(&figure, dir, file)?;
+    }
+    let errors: [(&str, &str, &str, Signal, Desired); 2] = [
+        (
+            "fig6-error-q2",
+            "Fig. 6. Tracking error |q₂ − q₂d|",
+            "|q₂ − q₂d|",
+            |s| s.q[1],
+            Desired::Q2,
+        ),
+        (
+            "fig7-error-lambda",
+            "Fig. 7. Force error |λ − λd|",
+            "|λ − λd|",
+            |s| s.lambda[0],
+            Desired::Force,
+        ),
+    ];
+    for (file, title, y_label, signal, desired) in errors {
+        let reference = |t| desired.value(&truth, t);
+        let figure = Figure::new(&format!("{title}, α = β = γ = {v}"), 0.0..4.0, y_label)
+            .log(1e-12)
+            .with(Curve::error_of_run(
+                "CTC",
+                &ctc.run,
+                signal,
+                reference,
+                Color::CTC,
+            ))
+            .with(Curve::error_of_run(
+                "VSC",
+                &vsc.run,
+                signal,
+                reference,
+                Color::VSC,
+            ));
+        save(&figure, dir, file)?;
+    }
+    Ok(())
+}
+
+/// One signal of a sample of the paper's plant, plotted over time.
+type Signal = fn(&Sample<2, 1>) -> f64;
+
+/// `figure` to `<dir>/<file>.png` and `<dir>/<file>.svg`.
+fn save(figure: &Figure, dir: &Path, file: &str) -> Result<(), Box<dyn Error>> {
+    for extension in ["png", "svg"] {
+        figure.save(&dir.join(format!("{file}.{extension}")))?;
     }
     Ok(())
 }

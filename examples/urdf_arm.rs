@@ -17,8 +17,6 @@
 
 #[path = "common/output.rs"]
 mod output;
-#[path = "common/plot.rs"]
-mod plot;
 #[path = "common/table.rs"]
 mod table;
 
@@ -28,13 +26,13 @@ use std::path::Path;
 
 use vsc::bounds::manifold_point;
 use vsc::nalgebra::{Matrix3, SVector, Vector3, Vector6};
+use vsc::sim::plot::{Color, Curve, Figure};
 use vsc::sim::{CtcLaw, InvalidRun, Mode, Options, Run, Sample, TVscLaw, simulate};
 use vsc::{
     CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
     TransformedPlant,
 };
 
-use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
 use table::{Table, sci};
 
 vsc::plant! {
@@ -194,6 +192,9 @@ fn run(
     }
 }
 
+/// One signal of a sample of the arm, plotted over time.
+type Signal = fn(&Sample<6, 3>) -> f64;
+
 /// The free coordinates x2 = (tool x, tool y, heading r10) of a sample.
 fn x2(s: &Sample<6, 3>) -> Vector3<f64> {
     Arm6::default().chart(&s.q, &s.qd).0
@@ -223,7 +224,7 @@ fn largest_torque(s: &Sample<6, 3>) -> f64 {
 /// The table row of one run: the largest errors after the first 0.2 s (the initial
 /// transient of the integral surface) and over the whole run.
 fn row(controller: Controller, run: &Run<6, 3>) -> Vec<String> {
-    let max_after = |f: Signal<6, 3>, after: f64| {
+    let max_after = |f: Signal, after: f64| {
         run.samples
             .iter()
             .filter(|s| s.t >= after)
@@ -297,28 +298,21 @@ fn main() -> Result<(), Box<dyn Error>> {
 /// The tool's x and y, the path error, the pressing force and the largest torque of
 /// the two controllers.
 fn draw_figures(dir: &Path, ctc: &Run<6, 3>, vsc: &Run<6, 3>) -> Result<(), Box<dyn Error>> {
-    let times: Vec<f64> = vsc.samples.iter().map(|s| s.t).collect();
-    let desired = |f: &dyn Fn(f64) -> f64| times.iter().map(|&t| (t, f(t))).collect::<Vec<_>>();
-    let figures: [(&str, &str, &str, Signal<6, 3>, Option<Curve>); 5] = [
+    let desired = |label, f: fn(f64) -> f64| Some(Curve::reference(label, vsc, f));
+    let figures: [(&str, &str, &str, Signal, Option<Curve>); 5] = [
         (
             "tool-x",
             "Tool x on the table",
             "x (m)",
             |s| x2(s)[0],
-            Some(Curve::desired(
-                "desired x_d",
-                desired(&|t| Circle.sample(t).position[0]),
-            )),
+            desired("desired x_d", |t| Circle.sample(t).position[0]),
         ),
         (
             "tool-y",
             "Tool y on the table",
             "y (m)",
             |s| x2(s)[1],
-            Some(Curve::desired(
-                "desired y_d",
-                desired(&|t| Circle.sample(t).position[1]),
-            )),
+            desired("desired y_d", |t| Circle.sample(t).position[1]),
         ),
         (
             "path-error",
@@ -332,10 +326,7 @@ fn draw_figures(dir: &Path, ctc: &Run<6, 3>, vsc: &Run<6, 3>) -> Result<(), Box<
             "Pressing force λ₁",
             "λ₁ (N)",
             |s| s.lambda[0],
-            Some(Curve::desired(
-                "desired λ₁ = 10 N",
-                desired(&|_| Circle::FORCE[0]),
-            )),
+            desired("desired λ₁ = 10 N", |_| Circle::FORCE[0]),
         ),
         (
             "torque",
@@ -346,17 +337,15 @@ fn draw_figures(dir: &Path, ctc: &Run<6, 3>, vsc: &Run<6, 3>) -> Result<(), Box<
         ),
     ];
     for (file, title, y_label, signal, reference) in figures {
-        let mut curves = vec![
-            Curve::of_run(Controller::Ctc.name(), ctc, signal, CTC_COLOR, true),
-            Curve::of_run(Controller::TVsc.name(), vsc, signal, VSC_COLOR, false),
-        ];
-        curves.extend(reference);
-        let figure = Figure {
-            title: title.to_owned(),
-            t_range: 0.0..T_END,
-            y_label: y_label.to_owned(),
-            curves,
-        };
+        let mut figure = Figure::new(title, 0.0..T_END, y_label)
+            .with(Curve::of_run(Controller::Ctc.name(), ctc, signal, Color::CTC).clipped())
+            .with(Curve::of_run(
+                Controller::TVsc.name(),
+                vsc,
+                signal,
+                Color::VSC,
+            ));
+        figure.curves.extend(reference);
         figure.save(&dir.join(format!("{file}.png")))?;
     }
     Ok(())

@@ -13,8 +13,6 @@
 
 #[path = "common/output.rs"]
 mod output;
-#[path = "common/plot.rs"]
-mod plot;
 #[path = "common/table.rs"]
 mod table;
 
@@ -26,13 +24,13 @@ use vsc::bounds::{
 };
 use vsc::nalgebra::{Matrix1, Vector1, Vector2};
 use vsc::setup::ParameterBox;
+use vsc::sim::plot::{Color, Curve, Figure};
 use vsc::sim::{CtcLaw, InvalidRun, Options, Run, Sample, TVscLaw, friction, simulate};
 use vsc::{
     CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
     TransformedPlant,
 };
 
-use plot::{CTC_COLOR, Curve, Figure, Signal, VSC_COLOR};
 use table::{Table, sci};
 
 // Inertia and bias as in tests/common/plants.rs (derived there with SymPy from the
@@ -326,6 +324,9 @@ fn run(
     }
 }
 
+/// One signal of a sample of the arm, plotted over time.
+type Signal = fn(&Sample<2, 1>) -> f64;
+
 /// The end effector's height y = X2(q) of a sample (the cases differ in mass only,
 /// so the nominal arm's kinematics are the true ones).
 fn height(s: &Sample<2, 1>) -> f64 {
@@ -368,35 +369,30 @@ fn draw_figures(
     ctc: &Run<2, 1>,
     vsc: &Run<2, 1>,
 ) -> Result<(), Box<dyn Error>> {
-    let times: Vec<f64> = vsc.samples.iter().map(|s| s.t).collect();
-    let desired = |f: fn(f64) -> f64| times.iter().map(|&t| (t, f(t))).collect::<Vec<_>>();
+    let desired = |label, f: fn(f64) -> f64| Some(Curve::reference(label, vsc, f));
     let figures: [(&str, &str, &str, Signal, Option<Curve>); 5] = [
         (
             "fig1-height",
             "End-effector height y",
             "y (m)",
             height,
-            Some(Curve::desired(
-                "desired y_d = 0.5 + 0.3 sin t",
-                desired(|t| Slide.sample(t).position[0]),
-            )),
+            desired("desired y_d = 0.5 + 0.3 sin t", |t| {
+                Slide.sample(t).position[0]
+            }),
         ),
         (
             "fig2-height-error",
             "Height error y − y_d",
             "y − y_d (m)",
             height_error,
-            Some(Curve::desired("zero", desired(|_| 0.0))),
+            desired("zero", |_| 0.0),
         ),
         (
             "fig3-lambda",
             "Contact force λ",
             "λ (N)",
             |s| s.lambda[0],
-            Some(Curve::desired(
-                "desired λ_d = −5",
-                desired(|_| Slide::FORCE),
-            )),
+            desired("desired λ_d = −5", |_| Slide::FORCE),
         ),
         (
             "fig4-u1",
@@ -408,17 +404,20 @@ fn draw_figures(
         ("fig5-u2", "Elbow torque u₂", "u₂ (N m)", |s| s.u[1], None),
     ];
     for (file, title, y_label, signal, reference) in figures {
-        let mut curves = vec![
-            Curve::of_run(Controller::Ctc.name(), ctc, signal, CTC_COLOR, false),
-            Curve::of_run(Controller::TVsc.name(), vsc, signal, VSC_COLOR, false),
-        ];
-        curves.extend(reference);
-        let figure = Figure {
-            title: format!("{title}, {}", case.name),
-            t_range: 0.0..T_END,
-            y_label: y_label.to_owned(),
-            curves,
-        };
+        let mut figure = Figure::new(&format!("{title}, {}", case.name), 0.0..T_END, y_label)
+            .with(Curve::of_run(
+                Controller::Ctc.name(),
+                ctc,
+                signal,
+                Color::CTC,
+            ))
+            .with(Curve::of_run(
+                Controller::TVsc.name(),
+                vsc,
+                signal,
+                Color::VSC,
+            ));
+        figure.curves.extend(reference);
         figure.save(&dir.join(format!("{file}-{}.png", case.name)))?;
     }
     Ok(())

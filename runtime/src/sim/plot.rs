@@ -48,7 +48,7 @@
 use std::error::Error;
 use std::fmt;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use nalgebra::SVector;
@@ -639,6 +639,8 @@ fn clip(points: &[(f64, f64)], range: &Range<f64>) -> Vec<Vec<(f64, f64)>> {
 
 #[cfg(test)]
 mod tests {
+    use std::path::PathBuf;
+
     use super::*;
 
     /// A run of one coordinate with `q = e^{−t}` and λ = 0 (an exact zero error).
