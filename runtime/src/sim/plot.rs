@@ -634,6 +634,23 @@ fn clip(points: &[(f64, f64)], range: &Range<f64>) -> Vec<Vec<(f64, f64)>> {
     }
     parts.push(part);
     parts.retain(|p| p.len() >= 2);
+    parts.iter().flat_map(|p| split_at_turns(p)).collect()
+}
+
+/// `points` cut at every local extremum, the extremum ending one part and starting the
+/// next: plotters joins the segments of a thick polyline with miters, and the miter
+/// of a sharp turn (an error's dip to zero on a log axis) shoots far out of the plot.
+fn split_at_turns(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut parts = Vec::new();
+    let mut start = 0;
+    for k in 1..points.len().saturating_sub(1) {
+        let (before, after) = (points[k].1 - points[k - 1].1, points[k + 1].1 - points[k].1);
+        if before * after < 0.0 {
+            parts.push(points[start..=k].to_vec());
+            start = k;
+        }
+    }
+    parts.push(points[start..].to_vec());
     parts
 }
 
@@ -721,6 +738,14 @@ mod tests {
         assert!(e.0.contains("must end in `.svg` or `.png`"), "{e}");
         let e = figure.log(0.0).save(&temp("x.svg")).unwrap_err();
         assert!(e.0.contains("positive finite floor"), "{e}");
+    }
+
+    #[test]
+    fn a_polyline_is_cut_at_its_turns_only() {
+        let v = [(0.0, 1.0), (1.0, 0.0), (2.0, 1.0), (3.0, 2.0)];
+        assert_eq!(split_at_turns(&v), vec![v[..2].to_vec(), v[1..].to_vec()]);
+        let line = [(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)];
+        assert_eq!(split_at_turns(&line), vec![line.to_vec()]);
     }
 
     #[test]
