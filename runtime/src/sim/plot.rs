@@ -10,8 +10,10 @@
 //! in a PNG it is laid out by this module (plotters' bitmap text drops each glyph's
 //! side bearing, which opens gaps inside words).
 //!
-//! The reference is drawn first, thin, dashed and grey, so that a run that tracks it
-//! lies visibly on top of it; the runs follow in the order given.
+//! The runs are drawn first, in the order given, and the reference last, thin, dark and
+//! dashed: where a run tracks it exactly, the reference's dashes run along the middle
+//! of the run's wider line, so both show (drawn first, a reference was hidden under a
+//! run that tracks it; drawn last and as wide, it hid the run).
 //!
 //! ```
 //! # extern crate vsc_runtime as vsc;
@@ -97,8 +99,8 @@ impl Color {
     pub const CTC: Self = Self(214, 39, 40);
     /// The variable structure controller's colour (blue).
     pub const VSC: Self = Self(31, 119, 180);
-    /// A reference's colour (mid grey, so that a run on top of it shows).
-    pub const REFERENCE: Self = Self(120, 120, 120);
+    /// A reference's colour (near black: its thin dashes show on top of a run's line).
+    pub const REFERENCE: Self = Self(30, 30, 30);
     /// An actuator limit's colour (orange).
     pub const LIMIT: Self = Self(230, 140, 20);
     /// Black.
@@ -114,7 +116,7 @@ impl Color {
 pub enum Stroke {
     /// A solid line (a simulated run).
     Solid,
-    /// A thin dashed line (a reference or a limit), drawn beneath the solid ones.
+    /// A thin dashed line (a reference or a limit), drawn on top of the solid ones.
     Dashed,
 }
 
@@ -123,7 +125,7 @@ impl Stroke {
     fn width(self) -> u32 {
         match self {
             Self::Solid => 3,
-            Self::Dashed => 2,
+            Self::Dashed => 1,
         }
     }
 }
@@ -196,8 +198,8 @@ impl Curve {
         }
     }
 
-    /// A reference `value(t)` at the sample times of `run`: grey and dashed, drawn
-    /// beneath the runs.
+    /// A reference `value(t)` at the sample times of `run`: dark, thin and dashed, drawn
+    /// on top of the runs.
     pub fn reference<const N: usize, const M: usize>(
         label: &str,
         run: &Run<N, M>,
@@ -248,7 +250,7 @@ pub struct Figure {
     pub y_label: String,
     /// Linear or logarithmic.
     pub scale: Scale,
-    /// The curves: the dashed ones are drawn first, then the solid ones, each group in
+    /// The curves: the solid ones are drawn first, then the dashed ones, each group in
     /// this order; the legend keeps this order.
     pub curves: Vec<Curve>,
     /// Horizontal lines, drawn beneath the curves.
@@ -429,11 +431,11 @@ impl Figure {
         if let Some(limit) = self.limits.first() {
             legend.push((limit.label.clone(), limit_style, Stroke::Dashed));
         }
-        let dashed_first = curves
+        let dashed_last = curves
             .iter()
-            .filter(|c| c.stroke == Stroke::Dashed)
-            .chain(curves.iter().filter(|c| c.stroke == Stroke::Solid));
-        for curve in dashed_first {
+            .filter(|c| c.stroke == Stroke::Solid)
+            .chain(curves.iter().filter(|c| c.stroke == Stroke::Dashed));
+        for curve in dashed_last {
             let style = curve.color.rgb().stroke_width(px(curve.stroke.width()));
             for part in clip(&curve.points, &y_range) {
                 match curve.stroke {
