@@ -20,6 +20,19 @@ vsc::plant! {
     }
 }
 
+vsc::plant! {
+    /// The paper's plant with coordinates named like the tracking columns.
+    pub struct Clashing {
+        coordinates: [x1, x2],
+        velocities: [dx1, dx2],
+        parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+        inertia: [[alpha, 0.0], [0.0, beta]],
+        bias: [10.0 * x1 * x2, -80.0 * gamma * x2.powi(2) * dx2],
+        constraint: [x1 - x2.powi(2)],
+        tangent: [x2],
+    }
+}
+
 /// The paper's closed loop (T-VSC, true α = β = γ = 2) for 0.3 s, sampled every 5 ms.
 fn paper_run() -> Run<2, 1> {
     let law = TVscLaw {
@@ -138,5 +151,21 @@ fn a_urdf_plant_names_its_coordinates_by_its_joints() {
             .all(|(v, q)| v.contains(q)),
         "{:?}",
         Planar3::<f64>::VELOCITIES
+    );
+}
+
+#[test]
+fn a_coordinate_named_like_a_tracking_column_is_refused_not_written_twice() {
+    let run = paper_run();
+    let mut out = Vec::new();
+    run.write_csv(&Clashing::default(), &mut out).unwrap();
+    let error = run
+        .write_tracking_csv(&Clashing::default(), &PaperTrajectory, Vec::new())
+        .unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .contains("two columns named `x2` (columns 3 and 9)"),
+        "{error}"
     );
 }

@@ -40,12 +40,6 @@ pub struct Dual<R> {
     pub derivative: R,
 }
 
-/// `x²` as `powi(2)`: for an interval, the tight square (`[−1, 1]²` is `[0, 1]`, where
-/// `x * x` would give `[−1, 1]`).
-fn square<R: Real>(x: R) -> R {
-    x.powi(2)
-}
-
 impl<R: Real> Dual<R> {
     /// `value` with derivative 0: a quantity that does not move along the direction.
     pub fn constant(value: R) -> Self {
@@ -168,7 +162,7 @@ impl<R: Real> Real for Dual<R> {
         let tangent = self.value.tan();
         Self {
             value: tangent,
-            derivative: self.derivative * (R::from_f64(1.0) + square(tangent)),
+            derivative: self.derivative * (R::from_f64(1.0) + tangent.square()),
         }
     }
 
@@ -193,7 +187,7 @@ impl<R: Real> Real for Dual<R> {
     fn asin(self) -> Self {
         Self {
             value: self.value.asin(),
-            derivative: self.derivative / (R::from_f64(1.0) - square(self.value)).sqrt(),
+            derivative: self.derivative / (R::from_f64(1.0) - self.value.square()).sqrt(),
         }
     }
 
@@ -201,7 +195,7 @@ impl<R: Real> Real for Dual<R> {
     fn acos(self) -> Self {
         Self {
             value: self.value.acos(),
-            derivative: -(self.derivative / (R::from_f64(1.0) - square(self.value)).sqrt()),
+            derivative: -(self.derivative / (R::from_f64(1.0) - self.value.square()).sqrt()),
         }
     }
 
@@ -209,7 +203,7 @@ impl<R: Real> Real for Dual<R> {
     fn atan(self) -> Self {
         Self {
             value: self.value.atan(),
-            derivative: self.derivative / (R::from_f64(1.0) + square(self.value)),
+            derivative: self.derivative / (R::from_f64(1.0) + self.value.square()),
         }
     }
 
@@ -225,7 +219,7 @@ impl<R: Real> Real for Dual<R> {
         Self {
             value: y.value.atan2(x.value),
             derivative: (x.value * y.derivative - y.value * x.derivative)
-                / (square(x.value) + square(y.value))
+                / (x.value.square() + y.value.square())
                 + across_cut,
         }
     }
@@ -251,7 +245,7 @@ impl<R: Real> Real for Dual<R> {
         let t = self.value.tanh();
         Self {
             value: t,
-            derivative: self.derivative * (R::from_f64(1.0) - square(t)),
+            derivative: self.derivative * (R::from_f64(1.0) - t.square()),
         }
     }
 
@@ -308,16 +302,16 @@ impl<R: Real> Real for Dual<R> {
         }
     }
 
-    /// `|x| σ(s)` with `σ(s)` the sign of `s`: derivative `x' sign(result) sign(x)`,
-    /// which is `x' σ(s) sign(x)` for `x ≠ 0`. At `x = 0` the result is `±0` and the
-    /// derivative 0 (a subgradient, as for `abs`). Where `s` may change sign the
-    /// result jumps, and the derivative is unbounded as for [`Real::sign`].
     /// The value's sign, with derivative zero: the formulas it enters do not depend on
     /// which sign is taken ([`Real::reflection_sign`]), so they are smooth across `x = 0`.
     fn reflection_sign(self) -> Self {
         Self::constant(self.value.reflection_sign())
     }
 
+    /// `|x| σ(s)` with `σ(s)` the sign of `s`: derivative `x' sign(result) sign(x)`,
+    /// which is `x' σ(s) sign(x)` for `x ≠ 0`. At `x = 0` the result is `±0` and the
+    /// derivative 0 (a subgradient, as for `abs`). Where `s` may change sign the
+    /// result jumps, and the derivative is unbounded as for [`Real::sign`].
     fn copysign(self, sign: Self) -> Self {
         let value = self.value.copysign(sign.value);
         Self {

@@ -461,13 +461,13 @@ impl Real for Interval {
         Self::new(t.lo.max(-1.0), t.hi.min(1.0))
     }
 
-    /// By repeated multiplication with directed rounding (`f64::powi` is not
-    /// correctly rounded); even powers through `|x|`, so `[−1, 1]²` is `[0, 1]`.
     /// `x²` over the interval: `[0, max(lo², hi²)]` across zero, as [`Real::powi`].
     fn square(self) -> Self {
         self.powi(2)
     }
 
+    /// By repeated multiplication with directed rounding (`f64::powi` is not
+    /// correctly rounded); even powers through `|x|`, so `[−1, 1]²` is `[0, 1]`.
     fn powi(self, n: i32) -> Self {
         if self.lo.is_nan() || self.hi.is_nan() {
             return Self::ENTIRE;

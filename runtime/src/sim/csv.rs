@@ -55,7 +55,8 @@ impl<const N: usize, const M: usize> Run<N, M> {
     ///
     /// # Errors
     ///
-    /// Those of writing to `out`.
+    /// Those of writing to `out`, and two columns of one name (a coordinate named `t`,
+    /// `lambda` or `u1`, say), which a reader by column name would confuse.
     pub fn write_csv<Pl, W>(&self, plant: &Pl, out: W) -> csv::Result<()>
     where
         Pl: Named<N> + Plant<f64, N, M>,
@@ -73,7 +74,8 @@ impl<const N: usize, const M: usize> Run<N, M> {
     ///
     /// # Errors
     ///
-    /// Those of writing to `out`.
+    /// Those of [`Run::write_csv`], also for a coordinate or velocity named like a
+    /// tracking column (`x2`, say).
     pub fn write_tracking_csv<Pl, Tr, W, const P: usize>(
         &self,
         plant: &Pl,
@@ -154,6 +156,22 @@ impl<const N: usize, const M: usize> Run<N, M> {
         header: Vec<String>,
         extra: impl Fn(&Sample<N, M>) -> Vec<f64>,
     ) -> csv::Result<()> {
+        if let Some((k, name)) = header
+            .iter()
+            .enumerate()
+            .find(|(k, name)| header[..*k].contains(name))
+        {
+            return Err(csv::Error::from(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "the CSV would have two columns named `{name}` (columns {} and {}): \
+                     rename the plant's coordinate or velocity of that name in its \
+                     declaration",
+                    1 + header.iter().position(|n| n == name).unwrap_or(k),
+                    k + 1
+                ),
+            )));
+        }
         let mut writer = csv::Writer::from_writer(out);
         writer.write_record(&header)?;
         for sample in &self.samples {
