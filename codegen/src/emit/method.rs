@@ -80,14 +80,15 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
     }
 }
 
-/// For a control law, `let taint = x₀ · 0 + x₁ · 0 + …;` over every entry of every
-/// argument it reads (the parameters of `self` and the surface weight aside), added to
-/// every entry of its result: `x · 0` is ±0 for a finite `x` and NaN for a NaN or
-/// infinite one, so a law given a non-finite input returns a non-finite result instead
-/// of a finite lie (the boundary layer's `max(ε1, ε2 |e|)` passes over a NaN ε1, and an
-/// infinite ε or integral saturates to a finite input), and otherwise its result
-/// unchanged (`u + ±0 = u`), without a branch. Bound before the inputs, which may shadow
-/// the arguments; `taint` is a reserved name ([`crate::items::reserved`]).
+/// For a control law, `let taint = x₀ · 0 + x₁ · 0 + …;` (in a block that binds its
+/// own `zero`) over every entry of every argument it reads (the parameters of `self`
+/// and the surface weight aside), added to every entry of its result: `x · 0` is ±0
+/// for a finite `x` and NaN for a NaN or infinite one, so a law given a non-finite
+/// input returns a non-finite result instead of a finite lie (the boundary layer's
+/// `max(ε1, ε2 |e|)` passes over a NaN ε1, and an infinite ε or integral saturates to a
+/// finite input), and otherwise its result unchanged (`u + ±0 = u`), without a branch.
+/// Bound before the inputs, which may shadow the arguments; `taint` is a reserved name
+/// ([`crate::items::reserved`]).
 fn taint(spec: &PlantSpec, item: &Item) -> Option<TokenStream> {
     item.gains?;
     let mut terms = Vec::new();
@@ -103,12 +104,17 @@ fn taint(spec: &PlantSpec, item: &Item) -> Option<TokenStream> {
                 Literal::usize_unsuffixed(index / rows),
             );
             terms.push(match group.shape() {
-                Shape::Scalar => quote!(#path * R::from_f64(0.0)),
-                _ => quote!(#path[#col][#row] * R::from_f64(0.0)),
+                Shape::Scalar => quote!(#path * zero),
+                _ => quote!(#path[#col][#row] * zero),
             });
         }
     }
-    Some(quote!(let taint = #(#terms)+*;))
+    Some(quote! {
+        let taint = {
+            let zero = R::from_f64(0.0);
+            #(#terms)+*
+        };
+    })
 }
 
 /// Up to this many statements a method is one `let` per statement.
