@@ -12,11 +12,13 @@
 #![deny(missing_docs)]
 
 pub(crate) mod bridge;
+mod cache;
 #[cfg(feature = "bench")]
 pub mod chain;
 pub(crate) mod check;
 pub(crate) mod emit;
 mod errors;
+mod expansion;
 pub(crate) mod functions;
 pub(crate) mod items;
 mod parse;
@@ -39,15 +41,70 @@ use crate::errors::Errors;
 
 use crate::spec::FieldName;
 
+/// What `plant!` expands to.
+pub enum Expansion {
+    /// Tokens: compile errors at their spans, or the code of a declaration that is
+    /// not cached.
+    Tokens(TokenStream),
+    /// Rust source text for rustc to lex: the code of a declaration from the
+    /// expansion cache, or just stored in it. rustc lexes it in one call, where
+    /// tokens would cross the proc-macro bridge one by one (`proc_macro2`'s `FromStr`
+    /// lexes twice, the first time to check, so the macro calls rustc's own).
+    Source(String),
+}
+
+impl std::fmt::Display for Expansion {
+    /// The expansion as Rust source.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Expansion::Tokens(tokens) => write!(f, "{tokens}"),
+            Expansion::Source(source) => f.write_str(source),
+        }
+    }
+}
+
 /// Expands the tokens inside `plant! { ... }` with the settings of the environment.
-pub fn expand(input: TokenStream) -> TokenStream {
-    let size = stack::token_count(&input);
-    let mut tokens = stack::with_room(size, || match parse(input) {
-        Ok(spec) => expand_spec(&spec, &Settings::from_env()),
-        Err(error) => error.into_compile_error(),
+pub fn expand(input: TokenStream) -> Expansion {
+    expand_with(input, &Settings::from_env())
+}
+
+/// Expands the tokens inside `plant! { ... }` with `settings`, from the expansion
+/// cache (`<cache_dir>/expansions`) when this declaration expanded before without
+/// errors.
+pub fn expand_with(input: TokenStream, settings: &Settings) -> Expansion {
+    let survey = stack::survey(&input);
+    let key = if survey.invisible_group {
+        None
+    } else {
+        expansion::key(&input.to_string(), settings)
+    };
+    let tracked = tracked_environment();
+    if let Some(source) = key
+        .as_deref()
+        .and_then(|key| expansion::load(key, settings))
+    {
+        return Expansion::Source(format!("{source}\n{tracked}"));
+    }
+    let output = stack::with_room(survey.count, || {
+        let spec = match parse_counted(input, survey.count) {
+            Ok(spec) => spec,
+            Err(error) => return Expansion::Tokens(error.into_compile_error()),
+        };
+        match (generate(&spec, settings), &key) {
+            (Ok(tokens), Some(key)) => {
+                Expansion::Source(expansion::store(key, &spec, &tokens, settings))
+            }
+            (Ok(tokens), None) => Expansion::Tokens(tokens),
+            (Err(error), _) => Expansion::Tokens(with_stub(&spec, error)),
+        }
     });
-    tokens.extend(tracked_environment());
-    tokens
+    match output {
+        Expansion::Tokens(mut tokens) => {
+            tokens.extend(tracked);
+            Expansion::Tokens(tokens)
+        }
+        Expansion::Source(source) => Expansion::Source(format!("{source}\n{tracked}")),
+    }
 }
 
 /// `const _: () = { let _ = option_env!("VSC_PYTHON"); ... };` for every variable
@@ -71,21 +128,22 @@ pub fn expand_spec(spec: &PlantSpec, settings: &Settings) -> TokenStream {
 
 /// [`expand_spec`] on a stack with room for `spec`.
 fn expand_checked(spec: &PlantSpec, settings: &Settings) -> TokenStream {
-    match generate(spec, settings) {
-        Ok(tokens) => tokens,
-        Err(error) => {
-            // A parameter declared twice is already an error; the stub gets each
-            // parameter once so that rustc does not add "field declared twice".
-            let mut stub = spec.clone();
-            let mut seen = std::collections::BTreeSet::new();
-            stub.parameters
-                .value
-                .retain(|parameter| seen.insert(parameter.name.to_string()));
-            let mut tokens = emit::definition(&stub);
-            tokens.extend(error.into_compile_error());
-            tokens
-        }
-    }
+    generate(spec, settings).unwrap_or_else(|error| with_stub(spec, error))
+}
+
+/// The compile errors of `error` at the spans at fault, together with the plant's
+/// struct, so that code using it still type-checks.
+fn with_stub(spec: &PlantSpec, error: Error) -> TokenStream {
+    // A parameter declared twice is already an error; the stub gets each parameter
+    // once so that rustc does not add "field declared twice".
+    let mut stub = spec.clone();
+    let mut seen = std::collections::BTreeSet::new();
+    stub.parameters
+        .value
+        .retain(|parameter| seen.insert(parameter.name.to_string()));
+    let mut tokens = emit::definition(&stub);
+    tokens.extend(error.into_compile_error());
+    tokens
 }
 
 /// Parses the tokens of a declaration.
@@ -94,7 +152,12 @@ fn expand_checked(spec: &PlantSpec, settings: &Settings) -> TokenStream {
 ///
 /// A syntax error at its span, or a declaration of more than [`MAX_TOKENS`] tokens.
 pub fn parse(input: TokenStream) -> syn::Result<PlantSpec> {
-    let size = stack::token_count(&input);
+    let size = stack::survey(&input).count;
+    parse_counted(input, size)
+}
+
+/// [`parse`](fn@parse) of `input`, which has `size` tokens.
+fn parse_counted(input: TokenStream, size: usize) -> syn::Result<PlantSpec> {
     if size > MAX_TOKENS {
         return Err(Error::new(
             input

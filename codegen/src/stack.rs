@@ -18,7 +18,7 @@
 //!
 //! [`Expr`]'s own drop is iterative (`spec.rs`), so a spec may be dropped anywhere.
 
-use proc_macro2::{TokenStream, TokenTree};
+use proc_macro2::{Delimiter, TokenStream, TokenTree};
 
 use crate::spec::{Expr, FieldName, PlantSpec};
 
@@ -43,20 +43,31 @@ pub(crate) fn with_room<T>(size: usize, f: impl FnOnce() -> T) -> T {
     stacker::maybe_grow(bytes, bytes, f)
 }
 
-/// The number of tokens of `tokens`, counting every group and everything inside it,
-/// without recursion.
-pub(crate) fn token_count(tokens: &TokenStream) -> usize {
-    let mut count = 0;
+/// What one walk over a declaration's tokens finds.
+pub(crate) struct TokenSurvey {
+    /// The number of tokens, counting every group and everything inside it.
+    pub count: usize,
+    /// Whether a group has invisible delimiters (a `macro_rules!` fragment).
+    pub invisible_group: bool,
+}
+
+/// Counts the tokens of `tokens` and looks for invisible groups, without recursion.
+pub(crate) fn survey(tokens: &TokenStream) -> TokenSurvey {
+    let mut survey = TokenSurvey {
+        count: 0,
+        invisible_group: false,
+    };
     let mut pending = vec![tokens.clone()];
     while let Some(stream) = pending.pop() {
         for tree in stream {
-            count += 1;
+            survey.count += 1;
             if let TokenTree::Group(group) = tree {
+                survey.invisible_group |= group.delimiter() == Delimiter::None;
                 pending.push(group.stream());
             }
         }
     }
-    count
+    survey
 }
 
 /// The number of expression nodes of `spec`, definitions included, without recursion.

@@ -24,6 +24,9 @@ pub struct Robot {
     pub joint_lines: Vec<Option<usize>>,
     /// The path as the declaration wrote it, for messages.
     pub written: String,
+    /// The SHA-256 of the text read, in hex: a cached expansion is used only while
+    /// the file still has it.
+    pub sha256: String,
 }
 
 /// One link with the joint that attaches it to its parent.
@@ -312,6 +315,7 @@ fn robot(
         joints,
         joint_lines,
         written: written.to_string(),
+        sha256: crate::cache::sha256(text.as_bytes()),
     })
 }
 

@@ -7,5 +7,18 @@ use proc_macro::TokenStream;
 /// time. See the `vsc` crate's documentation for the declaration.
 #[proc_macro]
 pub fn plant(input: TokenStream) -> TokenStream {
-    vsc_codegen::expand(input.into()).into()
+    match vsc_codegen::expand(input.into()) {
+        vsc_codegen::Expansion::Tokens(tokens) => tokens.into(),
+        // rustc's own lexer, in one call: vsc wrote this text from tokens, and the
+        // cache checked it against its checksum.
+        vsc_codegen::Expansion::Source(source) => source.parse().unwrap_or_else(|error| {
+            let message = format!(
+                "vsc: rustc cannot lex the expansion vsc wrote ({error}); this is a bug in vsc, \
+                 please report it; `VSC_NO_CACHE=1` works around it"
+            );
+            format!("::core::compile_error!({message:?});")
+                .parse()
+                .unwrap_or_default()
+        }),
+    }
 }

@@ -1,13 +1,14 @@
 //! The bridge to CasADi: a JSON request to a Python script, instruction tapes back,
 //! cached by content hash so that Python runs once per declaration.
 
-mod cache;
 mod python;
 mod request;
 pub(crate) mod response;
 mod settings;
 
 use std::fmt;
+
+use crate::cache::{self, DERIVATION};
 
 pub use request::{Request, request};
 pub use response::{Diagnostic, Instruction, Response, Tape};
@@ -101,7 +102,7 @@ pub enum BridgeError {
     },
     /// A cache entry failed its integrity check and `VSC_OFFLINE=1` forbids deriving it
     /// again.
-    CorruptCache(cache::Corrupt),
+    CorruptCache(crate::cache::Corrupt),
     /// `VSC_*` variables whose values vsc cannot read, each as the message that says so.
     InvalidSettings(Vec<String>),
     /// Reading or writing vsc's cache directory failed.
@@ -228,6 +229,18 @@ pub fn derive_with_c_source(
     Ok((response, c.c_source))
 }
 
+/// The cache key of a request: SHA-256 of (request, script, CasADi version, vsc-codegen
+/// version, entry format), in hex.
+pub(crate) fn derivation_key(request: &str) -> String {
+    cache::digest(&[
+        request.as_bytes(),
+        SCRIPT.as_bytes(),
+        CASADI_VERSION.as_bytes(),
+        env!("CARGO_PKG_VERSION").as_bytes(),
+        DERIVATION.header().as_bytes(),
+    ])
+}
+
 /// The response for `request`, as text and parsed, from the cache or from a run of
 /// the bridge script.
 ///
@@ -240,14 +253,15 @@ fn respond(request: &Request, settings: &Settings) -> Result<(String, Response),
     }
     let text = serde_json::to_string(request)
         .expect("a request serializes: its maps have string keys and nothing else can fail");
-    let key = cache::key(&text);
+    let key = derivation_key(&text);
     if settings.use_cache {
-        let cached = cache::load(&settings.cache_dir, &key).and_then(|entry| {
+        let cached = cache::load(&DERIVATION, &settings.cache_dir, &key).and_then(|entry| {
             entry
                 .map(
                     |(path, text)| match serde_json::from_str::<Response>(&text) {
                         Ok(response) => Ok((text, response)),
                         Err(error) => Err(cache::Corrupt {
+                            kind: &DERIVATION,
                             path,
                             reason: format!("it does not parse: {error}"),
                         }),
@@ -267,7 +281,12 @@ fn respond(request: &Request, settings: &Settings) -> Result<(String, Response),
     }
     let (text, response) = python::run_bridge(&text, settings)?;
     if settings.use_cache {
-        cache::store(&settings.cache_dir, &key, &text)?;
+        cache::store(&DERIVATION, &settings.cache_dir, &key, &text).map_err(|failure| {
+            BridgeError::Io {
+                action: failure.action,
+                error: failure.error,
+            }
+        })?;
     }
     Ok((text, response))
 }

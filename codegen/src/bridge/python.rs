@@ -13,7 +13,8 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use super::{BridgeError, CASADI_VERSION, Response, SCRIPT, Settings, cache};
+use super::{BridgeError, CASADI_VERSION, Response, SCRIPT, Settings, derivation_key};
+use crate::cache;
 
 /// Exit code of the script when `import casadi` fails (docs/BRIDGE.md).
 const EXIT_NO_CASADI: i32 = 3;
@@ -106,7 +107,7 @@ pub fn run_bridge(request: &str, settings: &Settings) -> Result<(String, Respons
 /// its path.
 fn write_script(cache_dir: &Path) -> Result<PathBuf, BridgeError> {
     let dir = cache_dir.join("bridge");
-    let path = dir.join(format!("vsc_bridge-{}.py", &cache::key("")[..16]));
+    let path = dir.join(format!("vsc_bridge-{}.py", &derivation_key("")[..16]));
     if path.is_file() {
         return Ok(path);
     }
