@@ -164,8 +164,9 @@ const BAD: [f64; 3] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
-    /// Every law, every input in turn, NaN, +∞ and −∞: some entry of the result is
-    /// non-finite; with every input finite, every entry is finite.
+    /// Every law, every input in turn, NaN, +∞ and −∞: every entry of the result is
+    /// non-finite (through the arithmetic, or through the taint where the arithmetic
+    /// could lose it); with every input finite, every entry is finite.
     #[test]
     fn each_non_finite_input_of_each_law_gives_a_non_finite_result(
         x2 in -1.0..1.0_f64,
@@ -191,7 +192,7 @@ proptest! {
                     x[index] = bad;
                     let u = law(&plant, &x);
                     prop_assert!(
-                        u.iter().any(|x| !x.is_finite()),
+                        u.iter().all(|x| !x.is_finite()),
                         "{name}: input {index} = {bad} gave the finite {u:?}"
                     );
                 }

@@ -22,6 +22,10 @@ pub struct Function {
     pub casadi: &'static str,
     /// The instruction CasADi's tapes name it by.
     pub op: &'static str,
+    /// Whether a non-finite argument always gives a non-finite result (`sin ∞` is NaN,
+    /// `ln ∞` is ∞), so that a law needs no taint for what reaches its result through
+    /// it; `exp(−∞) = 0`, `atan ∞ = π/2` and `tanh ∞ = 1` do not.
+    pub keeps_non_finite: bool,
 }
 
 impl fmt::Debug for Function {
@@ -31,7 +35,7 @@ impl fmt::Debug for Function {
 }
 
 macro_rules! functions {
-    ($($(#[$doc:meta])* $id:ident: $name:literal, $arity:literal, $casadi:literal, $op:literal;)*) => {
+    ($($(#[$doc:meta])* $id:ident: $name:literal, $arity:literal, $casadi:literal, $op:literal, $keeps:literal;)*) => {
         $(
             $(#[$doc])*
             pub static $id: Function = Function {
@@ -39,6 +43,7 @@ macro_rules! functions {
                 arity: $arity,
                 casadi: $casadi,
                 op: $op,
+                keeps_non_finite: $keeps,
             };
         )*
         /// Every function, in the order messages list them.
@@ -48,33 +53,33 @@ macro_rules! functions {
 
 functions! {
     /// `a.sqrt()`
-    SQRT: "sqrt", 1, "sqrt", "OP_SQRT";
+    SQRT: "sqrt", 1, "sqrt", "OP_SQRT", true;
     /// `a.sin()`
-    SIN: "sin", 1, "sin", "OP_SIN";
+    SIN: "sin", 1, "sin", "OP_SIN", true;
     /// `a.cos()`
-    COS: "cos", 1, "cos", "OP_COS";
+    COS: "cos", 1, "cos", "OP_COS", true;
     /// `a.tan()`
-    TAN: "tan", 1, "tan", "OP_TAN";
+    TAN: "tan", 1, "tan", "OP_TAN", true;
     /// `a.asin()`
-    ASIN: "asin", 1, "asin", "OP_ASIN";
+    ASIN: "asin", 1, "asin", "OP_ASIN", true;
     /// `a.acos()`
-    ACOS: "acos", 1, "acos", "OP_ACOS";
+    ACOS: "acos", 1, "acos", "OP_ACOS", true;
     /// `a.atan()`
-    ATAN: "atan", 1, "atan", "OP_ATAN";
+    ATAN: "atan", 1, "atan", "OP_ATAN", false;
     /// `y.atan2(x)`: the angle of (x, y), in (−π, π].
-    ATAN2: "atan2", 2, "atan2", "OP_ATAN2";
+    ATAN2: "atan2", 2, "atan2", "OP_ATAN2", false;
     /// `a.sinh()`
-    SINH: "sinh", 1, "sinh", "OP_SINH";
+    SINH: "sinh", 1, "sinh", "OP_SINH", true;
     /// `a.cosh()`
-    COSH: "cosh", 1, "cosh", "OP_COSH";
+    COSH: "cosh", 1, "cosh", "OP_COSH", true;
     /// `a.tanh()`
-    TANH: "tanh", 1, "tanh", "OP_TANH";
+    TANH: "tanh", 1, "tanh", "OP_TANH", false;
     /// `a.exp()`
-    EXP: "exp", 1, "exp", "OP_EXP";
+    EXP: "exp", 1, "exp", "OP_EXP", false;
     /// `a.ln()`
-    LN: "ln", 1, "log", "OP_LOG";
+    LN: "ln", 1, "log", "OP_LOG", true;
     /// `a.abs()`
-    ABS: "abs", 1, "fabs", "OP_FABS";
+    ABS: "abs", 1, "fabs", "OP_FABS", true;
 }
 
 /// The named constants a declaration may use where no coordinate, velocity or
@@ -131,6 +136,37 @@ mod tests {
         assert_eq!(by_name("atan2").map(|f| f.arity), Some(2));
         assert_eq!(by_name("log"), None);
         assert_eq!(constant("PI"), Some(std::f64::consts::PI));
+    }
+
+    /// The function of the row on `f64`, as `vsc_runtime::Real` computes it with `std`.
+    fn evaluate(f: &Function, a: f64, b: f64) -> f64 {
+        match f.name {
+            "sqrt" => a.sqrt(),
+            "sin" => a.sin(),
+            "cos" => a.cos(),
+            "tan" => a.tan(),
+            "asin" => a.asin(),
+            "acos" => a.acos(),
+            "atan" => a.atan(),
+            "atan2" => a.atan2(b),
+            "sinh" => a.sinh(),
+            "cosh" => a.cosh(),
+            "tanh" => a.tanh(),
+            "exp" => a.exp(),
+            "ln" => a.ln(),
+            "abs" => a.abs(),
+            other => panic!("no f64 evaluation of `{other}`: add it here"),
+        }
+    }
+
+    #[test]
+    fn keeps_non_finite_holds_for_every_non_finite_argument_and_only_then() {
+        let non_finite = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for f in FUNCTIONS {
+            let results: Vec<f64> = non_finite.iter().map(|&a| evaluate(f, a, 1.0)).collect();
+            let kept = results.iter().all(|r| !r.is_finite());
+            assert_eq!(kept, f.keeps_non_finite, "{}: {results:?}", f.name);
+        }
     }
 
     #[test]

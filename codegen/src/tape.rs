@@ -98,6 +98,83 @@ impl Program {
     }
 }
 
+impl Op {
+    /// Which operands, when non-finite (NaN or ±∞), make the result non-finite
+    /// whatever the other operands are: `a + b` both (∞ − ∞ is NaN), `a · b` both
+    /// (∞ · 0 is NaN), `a / b` only `a` (x / ∞ = 0), none of `min`, `max` (they pass
+    /// over a NaN) or `a^b` (NaN⁰ = 1).
+    fn keeps_non_finite(self, operand: usize) -> bool {
+        match self {
+            Op::Add | Op::Sub | Op::Mul | Op::Neg | Op::Square | Op::Twice => true,
+            Op::Div | Op::Copysign => operand == 0,
+            Op::Powi(n) => n > 0,
+            Op::Call(function) => function.keeps_non_finite,
+            Op::Reciprocal | Op::Powf | Op::Sign | Op::ReflectionSign | Op::Min | Op::Max => false,
+        }
+    }
+}
+
+impl Program {
+    /// The input entries `(input, index)` a non-finite value of which makes every entry
+    /// of every output non-finite, whatever the other inputs are: those that reach
+    /// each entry through operations that keep a non-finite operand non-finite
+    /// ([`Op`]'s rule). A control law needs its NaN taint only for the others.
+    ///
+    /// By induction over the statements: the set of a statement is the union of the
+    /// sets of its operands that its operation keeps non-finite (an input is its own
+    /// set, a constant has none), and an entry's set is its operand's (a structural
+    /// zero has none); the result is the intersection over the entries.
+    pub fn non_finite_everywhere(&self) -> Vec<(usize, usize)> {
+        // Sets as bit sets over the input entries the program reads (a law of the
+        // 16-link chain has 30 000 statements and a few hundred input entries).
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        let mut bit = std::collections::HashMap::new();
+        let operands = self.statements.iter().flat_map(|s| &s.args);
+        for operand in operands.chain(self.outputs.iter().flat_map(|o| o.entries.iter().flatten()))
+        {
+            if let Operand::Input { input, index } = *operand {
+                bit.entry((input, index)).or_insert_with(|| {
+                    entries.push((input, index));
+                    entries.len() - 1
+                });
+            }
+        }
+        let words = entries.len().div_ceil(64);
+        let mut sets: Vec<Vec<u64>> = Vec::with_capacity(self.statements.len());
+        let add = |set: &mut Vec<u64>, operand: &Operand, sets: &[Vec<u64>]| match *operand {
+            Operand::Input { input, index } => {
+                let b = bit[&(input, index)];
+                set[b / 64] |= 1 << (b % 64);
+            }
+            Operand::Constant(_) => {}
+            Operand::Temp(k) => set.iter_mut().zip(&sets[k]).for_each(|(w, v)| *w |= v),
+        };
+        for statement in &self.statements {
+            let mut set = vec![0; words];
+            for (position, operand) in statement.args.iter().enumerate() {
+                if statement.op.keeps_non_finite(position) {
+                    add(&mut set, operand, &sets);
+                }
+            }
+            sets.push(set);
+        }
+        let mut everywhere = vec![u64::MAX; words];
+        for entry in self.outputs.iter().flat_map(|output| &output.entries) {
+            let mut set = vec![0; words];
+            if let Some(operand) = entry {
+                add(&mut set, operand, &sets);
+            }
+            everywhere.iter_mut().zip(&set).for_each(|(w, v)| *w &= v);
+        }
+        entries
+            .into_iter()
+            .enumerate()
+            .filter(|(b, _)| everywhere[b / 64] >> (b % 64) & 1 == 1)
+            .map(|(_, entry)| entry)
+            .collect()
+    }
+}
+
 /// One output of a [`Program`]: its shape and its entries, dense and column-major
 /// (`None` is a structural zero).
 #[derive(Clone, Debug, PartialEq)]
@@ -361,6 +438,153 @@ fn eliminate_dead(program: Program) -> Program {
 mod tests {
     use super::*;
     use crate::bridge::response::{TapeInput, TapeOutput};
+
+    /// `op` on `f64`, as the emitted Rust computes it (`Real::min` is `a < b ? a : b`).
+    fn evaluate(op: Op, a: f64, b: f64) -> f64 {
+        match op {
+            Op::Add => a + b,
+            Op::Sub => a - b,
+            Op::Mul => a * b,
+            Op::Div => a / b,
+            Op::Neg => -a,
+            Op::Square => a * a,
+            Op::Twice => a + a,
+            Op::Reciprocal => 1.0 / a,
+            Op::Powi(n) => a.powi(n),
+            Op::Powf => a.powf(b),
+            Op::Call(f) => match f.name {
+                "exp" => a.exp(),
+                "sin" => a.sin(),
+                _ => unreachable!("only these two calls are tried"),
+            },
+            Op::Sign => {
+                if a > 0.0 {
+                    1.0
+                } else if a < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            Op::Copysign => a.abs().copysign(b),
+            Op::ReflectionSign => 1f64.copysign(a),
+            Op::Min => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
+            Op::Max => {
+                if a > b {
+                    a
+                } else {
+                    b
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_operand_kept_non_finite_gives_a_non_finite_result_whatever_the_other() {
+        let ops = [
+            Op::Add,
+            Op::Sub,
+            Op::Mul,
+            Op::Div,
+            Op::Neg,
+            Op::Square,
+            Op::Twice,
+            Op::Reciprocal,
+            Op::Powi(2),
+            Op::Powi(0),
+            Op::Powi(-1),
+            Op::Powf,
+            Op::Call(&crate::functions::SIN),
+            Op::Call(&crate::functions::EXP),
+            Op::Sign,
+            Op::Copysign,
+            Op::ReflectionSign,
+            Op::Min,
+            Op::Max,
+        ];
+        let non_finite = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        let any = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            1e-300,
+            1e308,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for op in ops {
+            for operand in 0..2 {
+                // Whether some non-finite value there, with some other operand, gives a
+                // finite result.
+                let lost = non_finite.iter().any(|&bad| {
+                    any.iter().any(|&other| {
+                        let (a, b) = if operand == 0 {
+                            (bad, other)
+                        } else {
+                            (other, bad)
+                        };
+                        evaluate(op, a, b).is_finite()
+                    })
+                });
+                let unary = !matches!(
+                    op,
+                    Op::Add
+                        | Op::Sub
+                        | Op::Mul
+                        | Op::Div
+                        | Op::Powf
+                        | Op::Copysign
+                        | Op::Min
+                        | Op::Max
+                );
+                if operand == 1 && unary {
+                    continue;
+                }
+                assert_eq!(
+                    op.keeps_non_finite(operand),
+                    !lost,
+                    "{op:?}, operand {operand}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn only_inputs_that_reach_every_output_through_kept_operations_pass_non_finite_on() {
+        let input = |index| Operand::Input { input: 0, index };
+        let statement = |op, args| Statement { op, args };
+        // t0 = x0 * x1; t1 = t0 / x2; t2 = max(t1, x3); u = [t1 + x4, t2 - x4].
+        let program = Program {
+            statements: vec![
+                statement(Op::Mul, vec![input(0), input(1)]),
+                statement(Op::Div, vec![Operand::Temp(0), input(2)]),
+                statement(Op::Max, vec![Operand::Temp(1), input(3)]),
+                statement(Op::Add, vec![Operand::Temp(1), input(4)]),
+                statement(Op::Sub, vec![Operand::Temp(2), input(4)]),
+            ],
+            outputs: vec![Output {
+                rows: 2,
+                cols: 1,
+                entries: vec![Some(Operand::Temp(3)), Some(Operand::Temp(4))],
+            }],
+        };
+        // x0 and x1 reach u[1] only through the max, x2 is a divisor, x3 is in max:
+        // only x4 reaches both entries through kept operations.
+        assert_eq!(program.non_finite_everywhere(), vec![(0, 4)]);
+        // A structural zero among the entries: nothing passes on.
+        let mut zero = program.clone();
+        zero.outputs[0].entries.push(None);
+        zero.outputs[0].rows = 3;
+        assert!(zero.non_finite_everywhere().is_empty());
+    }
 
     type Row<'a> = (&'a str, Vec<usize>, Vec<usize>, Option<u64>);
 

@@ -48,7 +48,7 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
         quote!(let #temp = #value;)
     };
     let statements = statements(program.statements.len(), statement);
-    let taint = taint(spec, item);
+    let taint = taint(spec, item, program);
     let tainted = taint.is_some().then(|| quote!(+ taint));
     let results = program.outputs.iter().map(|output| {
         let (rows, cols) = (output.rows, output.cols);
@@ -80,25 +80,32 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
     }
 }
 
-/// For a control law, `let taint = x₀ · 0 + x₁ · 0 + …;` (in a block that binds its
+/// For a control law, `let taint = (x₀ · 0 + x₁ · 0) + …;` (in a block that binds its
 /// own `zero`) over every entry of every argument it reads (the parameters of `self`
 /// and the surface weight aside), added to every entry of its result: `x · 0` is ±0
 /// for a finite `x` and NaN for a NaN or infinite one, so a law given a non-finite
 /// input returns a non-finite result instead of a finite lie (the boundary layer's
 /// `max(ε1, ε2 |e|)` passes over a NaN ε1, and an infinite ε or integral saturates to a
 /// finite input), and otherwise its result unchanged (`u + ±0 = u`), without a branch.
+/// An entry that already makes every entry of the result non-finite
+/// ([`Program::non_finite_everywhere`]: most of q, q' and the reference, which reach u
+/// through sums and products) needs no term, and a law that needs none has no taint.
 /// Bound before the inputs, which may shadow the arguments; `taint` is a reserved name
 /// ([`crate::items::reserved`]).
-fn taint(spec: &PlantSpec, item: &Item) -> Option<TokenStream> {
+fn taint(spec: &PlantSpec, item: &Item, program: &Program) -> Option<TokenStream> {
     item.gains?;
+    let passed_on = program.non_finite_everywhere();
     let mut terms = Vec::new();
-    for &group in item.inputs {
+    for (position, &group) in item.inputs.iter().enumerate() {
         if matches!(group, Input::P | Input::Surface) {
             continue;
         }
         let (rows, cols) = group.dimensions(spec);
         let path = access(group);
         for index in 0..rows * cols {
+            if passed_on.contains(&(position, index)) {
+                continue;
+            }
             let (row, col) = (
                 Literal::usize_unsuffixed(index % rows),
                 Literal::usize_unsuffixed(index / rows),
@@ -109,12 +116,40 @@ fn taint(spec: &PlantSpec, item: &Item) -> Option<TokenStream> {
             });
         }
     }
+    if terms.is_empty() {
+        return None;
+    }
+    let sum = balanced_sum(&terms);
     Some(quote! {
         let taint = {
             let zero = R::from_f64(0.0);
-            #(#terms)+*
+            #sum
         };
     })
+}
+
+/// `terms` summed as a balanced tree, `a + b + (c + d)`: the sum's latency grows with
+/// the logarithm of their number, not with it, since the compiler may not reassociate
+/// floating-point additions itself. (A chain of 30 dependent additions is over 100
+/// cycles, more than all of the paper plant's `t_vsc`.) `+` is left-associative, so
+/// only a right operand of more than one term needs parentheses.
+fn balanced_sum(terms: &[TokenStream]) -> TokenStream {
+    match terms {
+        [] => quote!(zero),
+        [term] => term.clone(),
+        _ => {
+            let (left, right) = terms.split_at(terms.len() / 2);
+            let left = balanced_sum(left);
+            let right = match right {
+                [term] => term.clone(),
+                _ => {
+                    let sum = balanced_sum(right);
+                    quote!((#sum))
+                }
+            };
+            quote!(#left + #right)
+        }
+    }
 }
 
 /// Up to this many statements a method is one `let` per statement.
