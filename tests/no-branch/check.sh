@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # No conditional branches in the generated code: builds tests/no-branch (the generated
-# functions of the paper's plant, the two-link wall arm and the three-link arm as #[no_mangle] exports, f64
-# and f32) with --release, disassembles the library with objdump and fails if any of
+# functions of the paper's plant, the two-link wall arm, the three-link arm and the
+# 4-link chain as #[no_mangle] exports, f64 and f32) with --release, disassembles the
+# library with objdump and fails if any of
 # those functions, or anything they call, contains a conditional jump. Calls into libm
 # (sin, cos, sincos, ...) are allowed and listed. Run from .ci/run; needs x86-64.
 set -euo pipefail

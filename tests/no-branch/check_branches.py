@@ -21,7 +21,7 @@ import re
 import subprocess
 import sys
 
-PLANTS = ("paper", "wall", "arm3")
+PLANTS = ("paper", "wall", "arm3", "chain4")
 SCALARS = ("f64", "f32")
 FUNCTIONS = (
     "inertia", "bias", "constraint", "jacobian", "jacobian_dot_qdot", "contact_force", "projector",
@@ -30,7 +30,7 @@ FUNCTIONS = (
 )
 """Every function the macro generates for a plant with `tangent` (src/lib.rs exports each)."""
 
-TRIG = {"paper": 0, "wall": 2, "arm3": 3}
+TRIG = {"paper": 0, "wall": 2, "arm3": 3, "chain4": 4}
 """The most calls of sin, cos and sincos (f32: sinf, cosf, sincosf) one function of each
 plant may make: one sincos per coordinate (the bridge expands sin and cos of sums of
 coordinates by the angle-addition formulas, so no other angle is ever evaluated)."""

@@ -1,5 +1,6 @@
 //! The generated functions of the paper's plant, the two-link wall arm and the
-//! three-link arm (`tests/common/plants.rs`) as `#[no_mangle] extern "C"` functions, in f64 and f32,
+//! three-link arm (`tests/common/plants.rs`), and of the planar 4-link chain
+//! (`chain4.rs`), as `#[no_mangle] extern "C"` functions, in f64 and f32,
 //! so that `check.sh` can disassemble a release build and find each by its symbol:
 //! `<plant>_<scalar>_<function>`, e.g. `paper_f64_t_vsc`, `wall_f32_projector_pinv`.
 //!
@@ -16,12 +17,14 @@
 #[path = "../../common/plants.rs"]
 mod plants;
 
-/// Exports every generated function of `$plant<$r>` (sizes N, M, P) under
-/// `$prefix` + the method's name, in module `$module`.
+mod chain4;
+
+/// Exports every generated function of `$plant<$r>` (sizes N, M, P), declared in
+/// module `$source`, under `$prefix` + the method's name, in module `$module`.
 macro_rules! export {
-    ($module:ident, $prefix:literal, $plant:ident, $r:ty, $n:literal, $m:literal, $p:literal) => {
+    ($module:ident, $prefix:literal, $source:ident::$plant:ident, $r:ty, $n:literal, $m:literal, $p:literal) => {
         pub mod $module {
-            use super::plants::$plant;
+            use super::$source::$plant;
             use vsc::nalgebra::{SMatrix, SVector};
             use vsc::{
                 Ctc, CtcGains, NsVsc, NsVscGains, Plant, ReferenceSample, TVsc, TVscGains,
@@ -155,12 +158,14 @@ macro_rules! export {
     };
 }
 
-export!(paper_f64, "paper_f64", PaperPlant, f64, 2, 1, 1);
-export!(paper_f32, "paper_f32", PaperPlant, f32, 2, 1, 1);
-export!(wall_f64, "wall_f64", WallArm, f64, 2, 1, 1);
-export!(wall_f32, "wall_f32", WallArm, f32, 2, 1, 1);
-export!(arm3_f64, "arm3_f64", PlanarArm3, f64, 3, 2, 1);
-export!(arm3_f32, "arm3_f32", PlanarArm3, f32, 3, 2, 1);
+export!(paper_f64, "paper_f64", plants::PaperPlant, f64, 2, 1, 1);
+export!(paper_f32, "paper_f32", plants::PaperPlant, f32, 2, 1, 1);
+export!(wall_f64, "wall_f64", plants::WallArm, f64, 2, 1, 1);
+export!(wall_f32, "wall_f32", plants::WallArm, f32, 2, 1, 1);
+export!(arm3_f64, "arm3_f64", plants::PlanarArm3, f64, 3, 2, 1);
+export!(arm3_f32, "arm3_f32", plants::PlanarArm3, f32, 3, 2, 1);
+export!(chain4_f64, "chain4_f64", chain4::WrittenChain4, f64, 4, 1, 3);
+export!(chain4_f32, "chain4_f32", chain4::WrittenChain4, f32, 4, 1, 3);
 
 /// A function that certainly branches (a loop), exported so that `check.sh` can prove
 /// it detects a conditional jump in this toolchain's disassembly: if it finds none
