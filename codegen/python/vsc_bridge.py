@@ -407,6 +407,147 @@ def complement_projector(b):
     ])
 
 
+def is_zero(value):
+    """Whether `value` is the number 0 or a constant SX zero."""
+    return value.is_zero() if isinstance(value, ca.SX) else value == 0
+
+
+def mul(a, b):
+    """a b of scalars (numbers or SX), without an operation when a factor is 0, 1 or -1."""
+    if is_zero(a) or is_zero(b):
+        return 0
+    for c, x in ((a, b), (b, a)):
+        if not isinstance(c, ca.SX) and c == 1:
+            return x
+        if not isinstance(c, ca.SX) and c == -1:
+            return -x
+    return a * b
+
+
+def linear(terms):
+    """The sum of a * b over the pairs (a, b) of `terms`, without the terms with a zero
+    factor, so that a constant axis, origin or inertia costs only what its nonzero
+    entries need (a product by -1 becomes a subtraction)."""
+    total = 0
+    for a, b in terms:
+        if is_zero(a) or is_zero(b):
+            continue
+        negated = next((x for c, x in ((a, b), (b, a)) if not isinstance(c, ca.SX) and c == -1), None)
+        if is_zero(total):
+            total = mul(a, b)
+        elif negated is not None:
+            total = total - negated
+        else:
+            total = total + mul(a, b)
+    return total
+
+
+def vadd(*vectors):
+    """The sum of 3-vectors (lists of numbers or SX)."""
+    return [linear([(1, v[k]) for v in vectors]) for k in range(3)]
+
+
+def vscale(a, v):
+    """a v of a scalar and a 3-vector."""
+    return [mul(a, x) for x in v]
+
+
+def vdot(u, v):
+    """u . v of 3-vectors."""
+    return linear(zip(u, v))
+
+
+def vcross(u, v):
+    """u x v of 3-vectors."""
+    return [linear([(u[i], v[j]), (-1, mul(u[j], v[i]))]) for i, j in ((1, 2), (2, 0), (0, 1))]
+
+
+def matvec(a, v):
+    """a v of a 3 x 3 matrix (list of rows) and a 3-vector."""
+    return [linear(zip(row, v)) for row in a]
+
+
+def transpose(a):
+    """The transpose of a 3 x 3 matrix (list of rows)."""
+    return [list(col) for col in zip(*a)]
+
+
+def rodrigues(axis, angle):
+    """Rot(a, angle) = a a^T + cos (I - a a^T) + sin [a]x for a constant unit axis a, as
+    a list of rows whose entries fold: about a coordinate axis the rotation is the
+    plane rotation in cos and sin, with exact zeros and ones elsewhere."""
+    x, y, z = (float(a) for a in axis)
+    cos, sin = ca.cos(angle), ca.sin(angle)
+    outer = [[x * x, x * y, x * z], [y * x, y * y, y * z], [z * x, z * y, z * z]]
+    skew = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+    return [[linear([(outer[i][j], 1), ((1.0 if i == j else 0.0) - outer[i][j], cos), (skew[i][j], sin)])
+             for j in range(3)] for i in range(3)]
+
+
+class Joint:
+    """The motion of one body of a URDF tree relative to its parent's frame:
+    child axes to parent axes E = R_o Rot(a, q_k) and the origin r = t_o (+ R_o a q_k
+    for a prismatic joint) in the parent's axes, with the joint's motion subspace S
+    (Featherstone's notation): S = (a, 0) for a revolute joint, (0, a) for a prismatic
+    one, in the child's axes (a is the same there: Rot(a, q) a = a).
+
+    E is applied as the two factors R_o and Rot (folded constants: R_o is mostly the
+    identity, Rot a plane rotation), never multiplied out.
+    """
+
+    def __init__(self, body, q, qd):
+        joint = body["joint"]
+        self.origin = [[float(e) for e in row] for row in body["rotation"]]
+        self.axis = [float(a) for a in body["axis"]]
+        self.r = [float(t) for t in body["translation"]]
+        self.rotation = None
+        self.kind = joint["type"]
+        self.coordinate = joint.get("coordinate")
+        if self.kind == "revolute":
+            self.rotation = rodrigues(self.axis, q[self.coordinate])
+        elif self.kind == "prismatic":
+            self.r = vadd(self.r, vscale(q[self.coordinate], matvec(self.origin, self.axis)))
+        self.rate = None if self.coordinate is None else qd[self.coordinate]
+
+    def to_child(self, v):
+        """E^T v: a vector in the parent's axes in the child's."""
+        v = matvec(transpose(self.origin), v)
+        return v if self.rotation is None else matvec(transpose(self.rotation), v)
+
+    def to_parent(self, v):
+        """E v: a vector in the child's axes in the parent's."""
+        if self.rotation is not None:
+            v = matvec(self.rotation, v)
+        return matvec(self.origin, v)
+
+    def motion(self, angular, linear_part):
+        """^iX_p m: a motion vector (angular, linear about the parent's origin) in the
+        child's frame, (E^T w, E^T (v + w x r))."""
+        return self.to_child(angular), self.to_child(vadd(linear_part, vcross(angular, self.r)))
+
+    def force(self, moment, force):
+        """^iX_p^T f: a force (moment about the child's origin, force) in the parent's
+        frame, (E n + r x E f, E f)."""
+        force = self.to_parent(force)
+        return vadd(self.to_parent(moment), vcross(self.r, force)), force
+
+    def project(self, moment, force):
+        """S^T f, the joint's share of a spatial force in the child's frame."""
+        return vdot(self.axis, moment if self.kind == "revolute" else force)
+
+    def rotate_inertia(self, inertia):
+        """E I E^T of a symmetric 3 x 3 matrix (list of rows), upper triangle computed
+        and mirrored."""
+        for factor in ([self.rotation] if self.rotation is not None else []) + [self.origin]:
+            half = [matvec(factor, col) for col in transpose(inertia)]  # columns of factor I
+            half = transpose(half)
+            inertia = [[None] * 3 for _ in range(3)]
+            for i in range(3):
+                for j in range(i, 3):
+                    inertia[i][j] = inertia[j][i] = vdot(half[i], factor[j])
+        return inertia
+
+
 def names(request, key):
     """The list of names under `key`, checked to be a list of strings."""
     value = request.get(key)
@@ -425,10 +566,8 @@ def expr_list(request, key, length):
 
 
 def about_axis(axis, angle):
-    """The rotation by `angle` about the unit `axis`: I + sin K + (1 - cos) K^2, K = [axis]x."""
-    x, y, z = (float(a) for a in axis)
-    k = ca.DM([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    return ca.DM.eye(3) + ca.sin(angle) * k + (1 - ca.cos(angle)) * ca.mtimes(k, k)
+    """The rotation by `angle` about the unit `axis` (rodrigues) as an SX matrix."""
+    return ca.vertcat(*(ca.horzcat(*row) for row in rodrigues(axis, angle)))
 
 
 def domain(request, coordinates):
@@ -513,8 +652,8 @@ class Plant:
             self.declared.append(("bias", [([i], self.F[i]) for i in range(n)]))
         elif "robot" in dynamics:
             self.inertia_field = "urdf"
-            kinetic, potential = self.robot(dynamics, symbols)
-            self.lagrange(kinetic, potential, self.forces(dynamics, symbols))
+            self.frames(dynamics["robot"], symbols)
+            self.robot(dynamics, symbols)
         elif "kinetic" in dynamics:
             self.inertia_field = "kinetic"
             kinetic = self.convert(dynamics["kinetic"], "kinetic")
@@ -538,21 +677,16 @@ class Plant:
             self.X2 = column([self.convert(e, f"tangent[{i}]") for i, e in enumerate(tangent)])
             self.declared.append(("tangent", [([i], self.X2[i]) for i in range(self.X2.size1())]))
 
-    def robot(self, dynamics, symbols):
-        """T and V of a URDF robot's links, binding each link's frame in `symbols`.
+    def frames(self, bodies, symbols):
+        """Bind each URDF link's world frame (R, t) in `symbols`, as `link.x`, `link.y`,
+        `link.z` (origin) and `link.rIJ` (rotation entries), for the constraint, the
+        tangent and the forces.
 
-        Each body's world frame (R, t) is its parent's composed with the joint origin
-        and the joint's motion (Rodrigues' formula for a revolute joint, a shift along
-        the axis for a prismatic one). The velocities come by differentiation, not by
-        propagation as in the raw model: v_c = d/dt c(q) and [omega]x = R^T dR/dt in
-        the link's axes, so that T = sum 1/2 m |v_c|^2 + 1/2 omega^T I omega and
-        V = -sum m g . c. Frames are bound as `link.x`, `link.y`, `link.z` (origin) and
-        `link.rIJ` (rotation entries) for the constraint and tangent.
+        Each body's frame is its parent's composed with the joint origin and the
+        joint's motion (Rodrigues' formula for a revolute joint, a shift along the axis
+        for a prismatic one).
         """
-        bodies = dynamics["robot"]
-        gravity = ca.DM(dynamics["gravity"])
         frames = []
-        kinetic, potential = ca.SX(0), ca.SX(0)
         for b in bodies:
             if b["parent"] is None:
                 rotation, translation = ca.SX.eye(3), ca.SX.zeros(3, 1)
@@ -571,18 +705,147 @@ class Plant:
             for i in range(3):
                 for j in range(3):
                     symbols[f"{b['name']}.r{i}{j}"] = rotation[i, j]
-            if b["mass"] is None:
+
+    def robot(self, dynamics, symbols):
+        """M and F of eq. (1) of a URDF robot, by the recursive algorithms over its body
+        tree in the bodies' own frames: M by the composite rigid body algorithm
+        (`crba`), F = C(q, q') q' + G(q) - Q by the recursive Newton-Euler algorithm at
+        q'' = 0 (`rnea`), minus the declared forces Q.
+
+        This is Lagrange's M = d2T/dq'2 and F of the links' energies (docs/MATH.md)
+        without differentiating T: M is symmetric and independent of q' by
+        construction, so no M_of_velocity is kept for the quadratic-ness check.
+        """
+        bodies = dynamics["robot"]
+        joints = [Joint(b, self.q, self.qd) for b in bodies]
+        inertials = [None if b["mass"] is None else (symbols[b["mass"]], [float(c) for c in b["com"]],
+                                                     [[float(e) for e in row] for row in b["inertia"]])
+                     for b in bodies]
+        for b in bodies:
+            if b["joint"]["type"] != "fixed" and not 0 <= b["joint"]["coordinate"] < self.n:
+                raise BridgeError(f"body `{b['name']}`: joint coordinate {b['joint']['coordinate']} is not one of "
+                                  f"the {self.n} coordinates")
+        self.M_of_velocity = None
+        self.M = self.crba(bodies, joints, inertials)
+        gravity = [float(g) for g in dynamics["gravity"]]
+        self.F = self.rnea(bodies, joints, inertials, gravity) - self.forces(dynamics, symbols)
+
+    def crba(self, bodies, joints, inertials):
+        """M(q) by the composite rigid body algorithm (Featherstone, Rigid Body Dynamics
+        Algorithms, Table 6.2), in body frames.
+
+        Backward pass: each body's composite inertia (mass m, first moment h = m c and
+        rotational inertia I_O about its origin, in its axes) is its own plus its
+        children's, moved to its frame by I_O' = E I_O E^T + 2 (r . h') 1 - r h'^T -
+        h' r^T + m (|r|^2 1 - r r^T), h' = E h (+ m r). Then for each joint j the force
+        F = I^c_j S_j gives M_jj = S_j^T F and, carried to each ancestor i by ^iX^T,
+        M_ij = S_i^T F. Only the upper triangle is built; the lower is its mirror, so
+        M is exactly symmetric.
+        """
+        n = len(bodies)
+        composite = []
+        for inertial in inertials:
+            if inertial is None:
+                composite.append((0, [0, 0, 0], [[0] * 3 for _ in range(3)]))
                 continue
-            mass = symbols[b["mass"]]
-            com = translation + ca.mtimes(rotation, ca.DM(b["com"]))
-            com_velocity = ca.jtimes(com, self.q, self.qd)
-            rotation_rate = ca.reshape(ca.jtimes(ca.vec(rotation), self.q, self.qd), 3, 3)
-            spin = ca.mtimes(rotation.T, rotation_rate)
-            omega = ca.vertcat(spin[2, 1], spin[0, 2], spin[1, 0])
-            kinetic += 0.5 * mass * ca.dot(com_velocity, com_velocity)
-            kinetic += 0.5 * ca.dot(omega, ca.mtimes(ca.DM(b["inertia"]), omega))
-            potential -= mass * ca.dot(gravity, com)
-        return kinetic, potential
+            mass, com, inertia = inertial
+            square = vdot(com, com)
+            composite.append((mass, vscale(mass, com), [
+                [linear([(1, inertia[i][j]), ((square if i == j else 0.0) - com[i] * com[j], mass)])
+                 for j in range(3)] for i in range(3)]))
+        for i in reversed(range(n)):
+            parent = bodies[i]["parent"]
+            if parent is None:
+                continue
+            mass, first, inertia = composite[i]
+            joint = joints[i]
+            r = joint.r
+            first = joint.to_parent(first)
+            inertia = joint.rotate_inertia(inertia)
+            along = vdot(r, first)
+            square = vdot(r, r)
+            moved = [[None] * 3 for _ in range(3)]
+            for a in range(3):
+                for b in range(a, 3):
+                    delta = 1 if a == b else 0
+                    spread = linear([(delta, square), (-1, mul(r[a], r[b]))])
+                    moved[a][b] = moved[b][a] = linear([(1, inertia[a][b]), (2 * delta, along),
+                                                        (-1, mul(r[a], first[b])), (-1, mul(first[a], r[b])),
+                                                        (spread, mass)])
+            first = vadd(first, vscale(mass, r))
+            p_mass, p_first, p_inertia = composite[parent]
+            composite[parent] = (linear([(1, p_mass), (1, mass)]), vadd(p_first, first),
+                                 [[linear([(1, p_inertia[a][b]), (1, moved[a][b])]) for b in range(3)]
+                                  for a in range(3)])
+        upper = [[0] * self.n for _ in range(self.n)]
+        for j in range(n):
+            joint = joints[j]
+            if joint.coordinate is None:
+                continue
+            mass, first, inertia = composite[j]
+            if joint.kind == "revolute":
+                moment, force = matvec(inertia, joint.axis), vcross(joint.axis, first)
+            else:
+                moment, force = vcross(first, joint.axis), vscale(mass, joint.axis)
+            k = joint.coordinate
+            upper[k][k] = joint.project(moment, force)
+            i = j
+            while bodies[i]["parent"] is not None:
+                moment, force = joints[i].force(moment, force)
+                i = bodies[i]["parent"]
+                if joints[i].coordinate is not None:
+                    a, b = sorted((joints[i].coordinate, k))
+                    upper[a][b] = joints[i].project(moment, force)
+        return matrix([[ca.SX(upper[min(i, j)][max(i, j)]) for j in range(self.n)] for i in range(self.n)])
+
+    def rnea(self, bodies, joints, inertials, gravity):
+        """C(q, q') q' + G(q) by the recursive Newton-Euler algorithm (Featherstone,
+        Rigid Body Dynamics Algorithms, Table 5.1) at q'' = 0, in body frames, with
+        gravity as the base's acceleration -g.
+
+        Forward pass: v_i = ^iX_p v_p + S_i q'_i, a_i = ^iX_p a_p + v_i x S_i q'_i
+        (spatial velocity and acceleration, angular part first); each body with mass m,
+        centre of mass c and rotational inertia I_c exerts f = m (a + alpha x c +
+        omega x (v + omega x c)) (its centre's classical acceleration) and
+        n = I_c alpha + omega x I_c omega + c x f about its origin. Backward pass:
+        tau_i = S_i^T f_i, f_p += ^iX_p^T f_i.
+        """
+        n = len(bodies)
+        motion, wrench = [None] * n, [None] * n
+        for i, (body, joint) in enumerate(zip(bodies, joints)):
+            if body["parent"] is None:
+                omega, v, alpha, a = [0] * 3, [0] * 3, [0] * 3, [-g for g in gravity]
+            else:
+                omega, v, alpha, a = motion[body["parent"]]
+            omega, v = joint.motion(omega, v)
+            alpha, a = joint.motion(alpha, a)
+            if joint.kind == "revolute":
+                s = vscale(joint.rate, joint.axis)
+                omega = vadd(omega, s)
+                alpha, a = vadd(alpha, vcross(omega, s)), vadd(a, vcross(v, s))
+            elif joint.kind == "prismatic":
+                s = vscale(joint.rate, joint.axis)
+                a = vadd(a, vcross(omega, s))
+                v = vadd(v, s)
+            motion[i] = (omega, v, alpha, a)
+            if inertials[i] is None:
+                wrench[i] = ([0] * 3, [0] * 3)
+                continue
+            mass, com, inertia = inertials[i]
+            centre = vadd(a, vcross(alpha, com), vcross(omega, vadd(v, vcross(omega, com))))
+            force = vscale(mass, centre)
+            moment = vadd(matvec(inertia, alpha), vcross(omega, matvec(inertia, omega)), vcross(com, force))
+            wrench[i] = (moment, force)
+        tau = [0] * self.n
+        for i in reversed(range(n)):
+            moment, force = wrench[i]
+            if joints[i].coordinate is not None:
+                tau[joints[i].coordinate] = joints[i].project(moment, force)
+            parent = bodies[i]["parent"]
+            if parent is not None:
+                moment, force = joints[i].force(moment, force)
+                wrench[parent] = (vadd(wrench[parent][0], moment), vadd(wrench[parent][1], force))
+        return column([ca.SX(t) for t in tau])
 
     def forces(self, dynamics, symbols):
         """The declared generalized forces Q(q, q'), zero when there are none."""
