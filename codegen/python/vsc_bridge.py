@@ -1294,7 +1294,8 @@ class Diagnostics:
         """For energies: M = d2T/dq'2 does not depend on q' (T quadratic in q').
 
         Evaluated at each sample q with two velocities drawn from [-1, 1]; returns
-        whether the check passed (always, for a declared inertia).
+        whether the check passed (always, for a declared inertia and for a URDF robot,
+        whose M comes from CRBA as a function of q alone).
         """
         plant = self.plant
         if plant.M_of_velocity is None:
