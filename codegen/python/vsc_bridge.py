@@ -539,8 +539,7 @@ class Joint:
         """E I E^T of a symmetric 3 x 3 matrix (list of rows), upper triangle computed
         and mirrored."""
         for factor in ([self.rotation] if self.rotation is not None else []) + [self.origin]:
-            half = [matvec(factor, col) for col in transpose(inertia)]  # columns of factor I
-            half = transpose(half)
+            half = transpose([matvec(factor, col) for col in transpose(inertia)])  # factor I, by rows
             inertia = [[None] * 3 for _ in range(3)]
             for i in range(3):
                 for j in range(i, 3):
