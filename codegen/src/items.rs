@@ -260,7 +260,20 @@ impl Trait {
 
     /// Whether the trait needs the transformed model (a `tangent`).
     pub fn needs_tangent(self) -> bool {
-        matches!(self, Trait::TransformedPlant | Trait::TVsc | Trait::Ctc)
+        self.tangent_guard().is_some()
+    }
+
+    /// For a trait that needs `tangent`, the never-implemented trait of
+    /// `vsc::__private` that bounds its methods' stand-ins on a plant declared without
+    /// one, so that calling them is an error saying to add `tangent`
+    /// (`emit::absent`).
+    pub fn tangent_guard(self) -> Option<&'static str> {
+        match self {
+            Trait::Plant | Trait::NsVsc => None,
+            Trait::TransformedPlant => Some("TangentForTransformedModel"),
+            Trait::TVsc => Some("TangentForTVsc"),
+            Trait::Ctc => Some("TangentForCtc"),
+        }
     }
 }
 

@@ -48,4 +48,48 @@ pub use real::Real;
 #[doc(hidden)]
 pub mod __private {
     pub use nalgebra::{ArrayStorage, SMatrix, SVector};
+
+    mod sealed {
+        /// Implemented for no type, so that neither are the guards below.
+        pub trait Sealed {}
+    }
+
+    // The guards: sealed traits that no type implements, bounding the stand-ins that
+    // `plant!` emits for the methods of `TransformedPlant`, `TVsc` and `Ctc` on a plant
+    // declared without `tangent` (vsc-codegen's `emit::absent`). Calling one is then a
+    // compile error with the guard's message instead of rustc's bare "no method named".
+    // (The attribute takes string literals only, so each message is written out.)
+
+    /// The guard of the transformed model's methods on a plant without `tangent`.
+    #[diagnostic::on_unimplemented(
+        message = "`{Self}` has no transformed model: its `plant!` declaration has no `tangent`",
+        label = "needs the free coordinates x2 = X2(q) that `tangent` declares",
+        note = "add `tangent: [X2_1, ...]` to the `plant!` declaration, one expression of the coordinates per free coordinate (n − m of them): the transformed model of eq. (8)-(12) is written in the coordinates x = [φ(q); X2(q)]"
+    )]
+    pub trait TangentForTransformedModel: sealed::Sealed {
+        /// The stand-ins' body, which no call reaches: no type implements the guard.
+        fn absent<T>(&self) -> T;
+    }
+
+    /// The guard of the T-VSC law's methods on a plant without `tangent`.
+    #[diagnostic::on_unimplemented(
+        message = "`{Self}` has no T-VSC law: its `plant!` declaration has no `tangent`",
+        label = "needs the free coordinates x2 = X2(q) that `tangent` declares",
+        note = "add `tangent: [X2_1, ...]` to the `plant!` declaration, one expression of the coordinates per free coordinate (n − m of them): T-VSC (Theorem 2, eq. 35 and 47) is written in the transformed coordinates x = [φ(q); X2(q)] of eq. (8)-(12)"
+    )]
+    pub trait TangentForTVsc: sealed::Sealed {
+        /// The stand-ins' body, which no call reaches: no type implements the guard.
+        fn absent<T>(&self) -> T;
+    }
+
+    /// The guard of the CTC law's methods on a plant without `tangent`.
+    #[diagnostic::on_unimplemented(
+        message = "`{Self}` has no CTC law: its `plant!` declaration has no `tangent`",
+        label = "needs the free coordinates x2 = X2(q) that `tangent` declares",
+        note = "add `tangent: [X2_1, ...]` to the `plant!` declaration, one expression of the coordinates per free coordinate (n − m of them): CTC (eq. 59) is written in the transformed coordinates x = [φ(q); X2(q)] of eq. (8)-(12)"
+    )]
+    pub trait TangentForCtc: sealed::Sealed {
+        /// The stand-ins' body, which no call reaches: no type implements the guard.
+        fn absent<T>(&self) -> T;
+    }
 }

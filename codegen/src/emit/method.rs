@@ -7,8 +7,8 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use super::constants::Constants;
-use super::{count, tuple, vsc_path};
-use crate::items::{Argument, Input, Item, Shape};
+use super::{Dims, count, tuple, vsc_path};
+use crate::items::{Argument, Input, Item, Shape, Size};
 use crate::spec::PlantSpec;
 use crate::tape::{Op, Operand, Program};
 
@@ -21,18 +21,8 @@ pub(super) fn method(spec: &PlantSpec, item: &Item, program: &Program) -> TokenS
         " Straight-line code derived by CasADi: {} operations.",
         program.statements.len()
     );
-    let arguments = arguments(spec, item);
-    let returns = item.outputs.iter().map(|output| {
-        let rows = count(output.rows.of(spec));
-        match output.cols {
-            None => quote!(::vsc::__private::SVector<R, #rows>),
-            Some(cols) => {
-                let cols = count(cols.of(spec));
-                quote!(::vsc::__private::SMatrix<R, #rows, #cols>)
-            }
-        }
-    });
-    let returns = tuple(returns.collect());
+    let (arguments, returns) = signature(item, Dims::of(spec));
+    let arguments = arguments.iter().map(|(name, ty)| quote!(#name: #ty));
     let bindings = bindings(spec, item, program);
     let constants = Constants::of(spec, program);
     let constant_bindings = constants.bindings();
@@ -191,9 +181,11 @@ pub(super) fn input_name(spec: &PlantSpec, item: &Item, input: usize, index: usi
     }
 }
 
-/// The method's arguments after `&self`, in [`Argument`] order.
-fn arguments(spec: &PlantSpec, item: &Item) -> Vec<TokenStream> {
-    let (n, m, p) = (count(spec.n()), count(spec.m()), count(spec.p()));
+/// The method's arguments after `&self`, in [`Argument`] order, each as its name and
+/// type, and its return type, for sizes `dims`.
+pub(super) fn signature(item: &Item, dims: Dims) -> (Vec<(Ident, TokenStream)>, TokenStream) {
+    let size = |s: Size| count(dims.get(s));
+    let (n, m, p) = (size(Size::N), size(Size::M), size(Size::P));
     let mut needed: Vec<Argument> = item.inputs.iter().map(|i| i.argument()).collect();
     needed.sort();
     needed.dedup();
@@ -202,24 +194,39 @@ fn arguments(spec: &PlantSpec, item: &Item) -> Vec<TokenStream> {
     } else {
         p.clone()
     };
-    needed
+    let arguments = needed
         .into_iter()
-        .filter_map(|argument| match argument {
-            Argument::Q => Some(quote!(q: &::vsc::__private::SVector<R, #n>)),
-            Argument::Qd => Some(quote!(qd: &::vsc::__private::SVector<R, #n>)),
-            Argument::U => Some(quote!(u: &::vsc::__private::SVector<R, #n>)),
-            Argument::Lambda => Some(quote!(lambda: &::vsc::__private::SVector<R, #m>)),
-            Argument::Reference => {
-                Some(quote!(reference: &::vsc::ReferenceSample<R, #reference_size, #m>))
-            }
-            Argument::Integral => Some(quote!(integral: &::vsc::__private::SVector<R, #p>)),
-            Argument::Gains => item.gains.map(|gains| {
-                let path = vsc_path(spec, gains.path());
-                quote!(gains: &#path)
-            }),
-            Argument::SelfParameters => None,
+        .filter_map(|argument| {
+            let (name, ty) = match argument {
+                Argument::Q => ("q", quote!(&::vsc::__private::SVector<R, #n>)),
+                Argument::Qd => ("qd", quote!(&::vsc::__private::SVector<R, #n>)),
+                Argument::U => ("u", quote!(&::vsc::__private::SVector<R, #n>)),
+                Argument::Lambda => ("lambda", quote!(&::vsc::__private::SVector<R, #m>)),
+                Argument::Reference => (
+                    "reference",
+                    quote!(&::vsc::ReferenceSample<R, #reference_size, #m>),
+                ),
+                Argument::Integral => ("integral", quote!(&::vsc::__private::SVector<R, #p>)),
+                Argument::Gains => {
+                    let path = vsc_path(dims, item.gains?.path());
+                    ("gains", quote!(&#path))
+                }
+                Argument::SelfParameters => return None,
+            };
+            Some((format_ident!("{name}"), ty))
         })
-        .collect()
+        .collect();
+    let returns = item.outputs.iter().map(|output| {
+        let rows = size(output.rows);
+        match output.cols {
+            None => quote!(::vsc::__private::SVector<R, #rows>),
+            Some(cols) => {
+                let cols = size(cols);
+                quote!(::vsc::__private::SMatrix<R, #rows, #cols>)
+            }
+        }
+    });
+    (arguments, tuple(returns.collect()))
 }
 
 /// Where the method reads input group `group` from.

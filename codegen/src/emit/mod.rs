@@ -13,6 +13,7 @@
 //! [`Plant`]: https://docs.rs/vsc/latest/vsc/trait.Plant.html
 //! [`TransformedPlant`]: https://docs.rs/vsc/latest/vsc/trait.TransformedPlant.html
 
+mod absent;
 mod constants;
 mod definition;
 mod method;
@@ -41,6 +42,7 @@ pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
             .collect();
         (!methods.is_empty()).then(|| trait_impl(spec, belongs_to, &methods))
     });
+    let absent = absent::stand_ins(spec);
     let raw = raw_model(spec);
     let raw_tangent = spec.tangent.as_ref().map(|tangent| {
         let name = &spec.name;
@@ -60,22 +62,60 @@ pub fn plant(spec: &PlantSpec, programs: &[(&Item, Program)]) -> TokenStream {
         #definition
         #parameters
         #(#impls)*
+        #absent
         #raw
         #raw_tangent
     }
 }
 
+/// The sizes n, m and p = n − m that a signature is written with.
+#[derive(Clone, Copy)]
+pub(super) struct Dims {
+    n: usize,
+    m: usize,
+    p: usize,
+}
+
+impl Dims {
+    /// The plant's own sizes (p is 0 without `tangent`).
+    pub(super) fn of(spec: &PlantSpec) -> Dims {
+        Dims {
+            n: spec.n(),
+            m: spec.m(),
+            p: spec.p(),
+        }
+    }
+
+    /// The sizes with p = n − m, the number of entries a `tangent` would give: what the
+    /// transformed model and its laws take, declared or not (m < n once checked).
+    pub(super) fn free(spec: &PlantSpec) -> Dims {
+        Dims {
+            p: spec.n() - spec.m(),
+            ..Dims::of(spec)
+        }
+    }
+
+    /// The number `size` stands for.
+    pub(super) fn get(self, size: Size) -> usize {
+        match size {
+            Size::N => self.n,
+            Size::M => self.m,
+            Size::P => self.p,
+        }
+    }
+}
+
 /// `::vsc::<name><R, sizes...>` for a catalogue path (a trait or a gains type).
-pub(super) fn vsc_path(spec: &PlantSpec, (name, sizes): (&str, &[Size])) -> TokenStream {
+pub(super) fn vsc_path(dims: Dims, (name, sizes): (&str, &[Size])) -> TokenStream {
     let name = format_ident!("{name}");
-    let sizes = sizes.iter().map(|s| count(s.of(spec)));
+    let sizes = sizes.iter().map(|&s| count(dims.get(s)));
     quote!(::vsc::#name<R, #(#sizes),*>)
 }
 
 /// `impl<R: Real> Trait<R, ...> for Name<R> { methods }`.
 fn trait_impl(spec: &PlantSpec, belongs_to: Trait, methods: &[TokenStream]) -> TokenStream {
     let name = &spec.name;
-    let path = vsc_path(spec, belongs_to.path());
+    let path = vsc_path(Dims::of(spec), belongs_to.path());
     quote! {
         #[automatically_derived]
         impl<R: ::vsc::Real> #path for #name<R> {
