@@ -3,6 +3,7 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![deny(missing_docs)]
 
+#[doc = include_str!("plant.md")]
 pub use vsc_derive::plant;
 pub use vsc_runtime::*;
 

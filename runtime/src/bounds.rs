@@ -121,27 +121,57 @@
 //!
 //! # Example
 //!
-//! With the paper's plant declared by `vsc::plant!` as `PaperPlant` (see the `vsc`
-//! crate's example `switching_bounds`):
+//! From a parameter box to a controller whose `Ŵ` holds everywhere in it, for the
+//! paper's Example (the plant `PaperPlant` of eq. 52-54, declared with `vsc::plant!`;
+//! the `vsc` crate's example `switching_bounds` prints more):
 //!
-//! ```ignore
-//! use vsc::bounds::{transformed_bounds, Interval, Sampling, TransformedBox};
-//! use vsc::nalgebra::SVector;
+//! ```
+//! # extern crate vsc_runtime as vsc;
+//! # vsc_derive::plant! {
+//! #     /// The second order system of the paper's Example, eq. (52)-(54).
+//! #     pub struct PaperPlant {
+//! #         coordinates: [q1, q2],
+//! #         velocities: [dq1, dq2],
+//! #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+//! #         inertia: [[alpha, 0.0], [0.0, beta]],
+//! #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+//! #         constraint: [q1 - q2.powi(2)],
+//! #         tangent: [q2],
+//! #     }
+//! # }
+//! use vsc::bounds::{certify_sliding, Certification, Interval, SlidingBox};
+//! use vsc::nalgebra::Vector2;
+//! use vsc::setup::ParameterBox;
+//! use vsc::{Surface, TVscController, TVscGains};
 //!
-//! let unit = Interval::new(-1.0, 1.0);
-//! let bounds = transformed_bounds(
-//!     &PaperPlant::default(), // the nominal model, α = β = γ = 1
-//!     &[Interval::new(0.1, 2.0); 3],
-//!     &TransformedBox {
-//!         x2: [unit],
-//!         x2_dot: [unit],
-//!         x2_ddot: [unit],
-//!         seed: SVector::from([0.0, 0.0]),
-//!         unmodelled: None,
-//!     },
-//!     &Sampling::default(),
-//! )?;
-//! let w_hat = bounds.w_hat(1.2); // 1.2 · 17.8
+//! let nominal = PaperPlant::default(); // α = β = γ = 1
+//! // The true α, β and γ anywhere in [0.1, 2].
+//! let mut parameters = ParameterBox::nominal(&nominal);
+//! for name in ["alpha", "beta", "gamma"] {
+//!     parameters = parameters.with(name, Interval::new(0.1, 2.0))?;
+//! }
+//! // The paper's reference (x2d in [−1, 1], x2d' = 0.5, x2d'' = 0), errors |e| ≤ 0.2 and
+//! // |e'| ≤ 1, and the sliding surface of eq. (64) with C = 5.
+//! let motion = SlidingBox {
+//!     reference: [Interval::symmetric(1.0)],
+//!     reference_velocity: [Interval::point(0.5)],
+//!     reference_acceleration: [Interval::point(0.0)],
+//!     error: [Interval::symmetric(0.2)],
+//!     velocity_error: [Interval::symmetric(1.0)],
+//!     c: [5.0],
+//!     surface: Surface::Proportional,
+//!     seed: Vector2::zeros(),
+//!     unmodelled: None,
+//! };
+//! let certified = certify_sliding(&nominal, &parameters.intervals(), &motion, &Certification::default())?;
+//! let w = certified.effective[0];
+//! assert!(w.lower <= w.upper && w.gap() <= 0.01);
+//! // Ŵ = 1.1 · upper: the sliding condition of eq. (46) holds everywhere in the box.
+//! let gains = TVscGains::paper_example().with_certified(&certified, 1.1)?;
+//! assert!(gains.w_hat[0] > w.upper);
+//! let controller = TVscController::new(nominal, gains, 1e-3)?;
+//! # let _ = controller;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 mod branch_bound;
@@ -738,6 +768,48 @@ where
 ///
 /// Whatever the plant panics on (the numeric reference panics where `M` or `∂X/∂q` is
 /// singular).
+///
+/// # Example
+///
+/// The paper's box, `0.1 ≤ α, β, γ ≤ 2` and `|x2|, |x2'|, |x2''| ≤ 1`:
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{transformed_bounds, Interval, Sampling, TransformedBox};
+/// use vsc::nalgebra::Vector2;
+///
+/// let unit = Interval::symmetric(1.0);
+/// let motion = TransformedBox {
+///     x2: [unit],
+///     x2_dot: [unit],
+///     x2_ddot: [unit],
+///     seed: Vector2::zeros(),
+///     unmodelled: None,
+/// };
+/// let sampling = Sampling { points: 256, ..Sampling::default() };
+/// let bounds = transformed_bounds(&PaperPlant::default(), &[Interval::new(0.1, 2.0); 3], &motion, &sampling)?;
+/// // W_eff is affine in each coordinate, so its maximum is at a corner, which is sampled:
+/// // 89/5 at α = β = γ = 2, x2 = −1, x2' = 1, x2'' = −1.
+/// let peak = bounds.effective[0];
+/// assert!((peak.value - 89.0 / 5.0).abs() < 1e-9);
+/// assert_eq!(peak.at.parameters, [2.0; 3]);
+/// // The paper's eq. (39) is smaller (at most 453/29 = 15.62), and not enough for eq. (46).
+/// assert!(bounds.least_squares[0].value <= 453.0 / 29.0 + 1e-9);
+/// assert_eq!(bounds.w_hat(1.2)[0], 1.2 * peak.value);
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
 pub fn transformed_bounds<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
     nominal: &Pl,
     parameters: &[Interval; K],
@@ -881,6 +953,50 @@ fn nonsingular_result<const N: usize, const K: usize>(
 ///
 /// Whatever the plant panics on (the numeric reference panics where `M` or
 /// `J M⁻¹ Jᵀ` is singular).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{nonsingular_bounds, Interval, JointBox, Sampling};
+/// use vsc::nalgebra::{Matrix2, Vector2};
+/// use vsc::NsVscGains;
+///
+/// let unit = Interval::symmetric(1.0);
+/// let states = JointBox { q: [unit; 2], q_dot: [unit; 2] };
+/// let sampling = Sampling { points: 256, ..Sampling::default() };
+/// let bounds = nonsingular_bounds(&PaperPlant::default(), &[Interval::new(0.1, 2.0); 3], &states, &sampling)?;
+/// // M = diag(α, β) with nominal 1: |ΔM_11| is largest at α = 2; M does not move, Ṁ = 0.
+/// assert_eq!(bounds.inertia[0][0].value, 1.0);
+/// assert_eq!(bounds.inertia[0][1].value, 0.0);
+/// assert_eq!(bounds.inertia_rate[1][1].value, 0.0);
+/// let gains = bounds.apply(
+///     NsVscGains {
+///         c: Vector2::repeat(5.0),
+///         epsilon1: 0.01,
+///         epsilon2: 1.0,
+///         m_hat: Matrix2::zeros(),
+///         n_hat: Matrix2::zeros(),
+///         h_hat: Vector2::zeros(),
+///     },
+///     1.2,
+/// );
+/// assert_eq!(gains.m_hat[(0, 0)], 1.2);
+/// assert!(gains.h_hat.iter().all(|&h| h > 0.0));
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
 pub fn nonsingular_bounds<Pl, const N: usize, const M: usize, const K: usize>(
     nominal: &Pl,
     parameters: &[Interval; K],
@@ -924,6 +1040,36 @@ where
 ///
 /// Whatever the plant panics on (the numeric reference panics where `M`,
 /// `J M⁻¹ Jᵀ` or `∂X/∂q` is singular).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{nonsingular_bounds_on_manifold, Interval, ManifoldBox, Sampling};
+/// use vsc::nalgebra::Vector2;
+///
+/// let unit = Interval::symmetric(1.0);
+/// let states = ManifoldBox { x2: [unit], x2_dot: [unit], seed: Vector2::zeros() };
+/// let sampling = Sampling { points: 256, ..Sampling::default() };
+/// let bounds = nonsingular_bounds_on_manifold(&PaperPlant::default(), &[Interval::new(0.1, 2.0); 3], &states, &sampling)?;
+/// // Every sample is on the manifold q1 = q2² with x2 = q2 in [−1, 1].
+/// let at = bounds.reduced_bias[1].at;
+/// assert!((at.q[0] - at.q[1].powi(2)).abs() < 1e-12 && at.q[1].abs() <= 1.0);
+/// assert_eq!(bounds.inertia[1][1].value, 1.0); // |β − 1| at β = 2
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
 pub fn nonsingular_bounds_on_manifold<
     Pl,
     const N: usize,

@@ -10,6 +10,23 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 /// `std` feature the transcendental functions call the platform's math library,
 /// otherwise [`libm`]; with `branch-free-trig`, `sin` and `cos` are the branch-free
 /// polynomials of [`crate::trig`].
+///
+/// # Example
+///
+/// Code generic over `Real` runs in `f32` and `f64` alike, as the generated plants do:
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc::Real;
+///
+/// fn pendulum_torque<R: Real>(m: R, l: R, q: R) -> R {
+///     m * R::from_f64(9.81) * l * q.sin()
+/// }
+/// let (single, double) = (pendulum_torque(1.0f32, 0.5, 0.3), pendulum_torque(1.0f64, 0.5, 0.3));
+/// assert!((single.to_f64() - double).abs() < 1e-6);
+/// // The sign of eq. (17) is 0 at 0, unlike f64::signum.
+/// assert_eq!((0.0f64.sign(), (-2.0f64).sign()), (0.0, -1.0));
+/// ```
 pub trait Real:
     nalgebra::Scalar
     + Copy

@@ -3,8 +3,8 @@
 
 use proc_macro::TokenStream;
 
-/// Declares a constrained plant and generates its model, derived by CasADi at build
-/// time. See the `vsc` crate's documentation for the declaration.
+/// (The macro itself lives in `vsc-derive`, which only hands its input to
+/// `vsc_codegen::expand`.)
 #[proc_macro]
 pub fn plant(input: TokenStream) -> TokenStream {
     vsc_codegen::expand(input.into()).into()

@@ -821,6 +821,42 @@ where
 /// # Panics
 ///
 /// Whatever the plant panics on.
+///
+/// # Example
+///
+/// The paper's box, `0.1 ≤ α, β, γ ≤ 2` and `|x2|, |x2'|, |x2''| ≤ 1`, whose exact
+/// suprema are `|W_ls| = 453/29` and `|W_eff| = 89/5`:
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{certify_transformed, Certification, Interval, TransformedBox};
+/// use vsc::nalgebra::Vector2;
+///
+/// let unit = Interval::symmetric(1.0);
+/// let motion = TransformedBox { x2: [unit], x2_dot: [unit], x2_ddot: [unit], seed: Vector2::zeros(), unmodelled: None };
+/// let certified = certify_transformed(&PaperPlant::default(), &[Interval::new(0.1, 2.0); 3], &motion, &Certification::default())?;
+/// let (ls, eff) = (certified.least_squares[0], certified.effective[0]);
+/// assert!(ls.lower <= 453.0 / 29.0 && 453.0 / 29.0 <= ls.upper);
+/// assert!(eff.lower <= 89.0 / 5.0 && 89.0 / 5.0 <= eff.upper && eff.settled);
+/// assert!(!certified.budget_exhausted && certified.unbounded.is_none());
+/// // Ŵ for TVscGains, strictly above |W_eff| everywhere in the box:
+/// assert!(certified.w_hat(1.05)?[0] > 89.0 / 5.0);
+/// // A margin below 1 is refused.
+/// assert!(certified.w_hat(0.9).is_err());
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
 pub fn certify_transformed<Pl, const N: usize, const M: usize, const P: usize, const K: usize>(
     nominal: &Pl,
     parameters: &[Interval; K],

@@ -252,6 +252,45 @@ where
 /// # Panics
 ///
 /// Whatever the plant panics on.
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{certify_nonsingular_on_manifold, Certification, Interval, ManifoldBox};
+/// use vsc::nalgebra::{Matrix2, Vector2};
+/// use vsc::NsVscGains;
+///
+/// let states = ManifoldBox { x2: [Interval::symmetric(0.5)], x2_dot: [Interval::symmetric(0.5)], seed: Vector2::zeros() };
+/// let parameters = [Interval::new(0.5, 1.5); 3];
+/// let certified = certify_nonsingular_on_manifold(&PaperPlant::default(), &parameters, &states, &Certification::default())?;
+/// // M = diag(α, β): |ΔM_11| ≤ 0.5 everywhere in the box, and 0.5 is attained.
+/// let m11 = certified.inertia[0][0];
+/// assert!(m11.lower == 0.5 && m11.upper >= 0.5 && m11.upper <= 0.5 * 1.01);
+/// let gains = NsVscGains {
+///     c: Vector2::repeat(5.0),
+///     epsilon1: 0.01,
+///     epsilon2: 1.0,
+///     m_hat: Matrix2::zeros(),
+///     n_hat: Matrix2::zeros(),
+///     h_hat: Vector2::zeros(),
+/// }
+/// .with_certified(&certified, 1.1)?;
+/// assert!(gains.m_hat[(0, 0)] > 0.5 && gains.validate().is_ok());
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
 pub fn certify_nonsingular_on_manifold<
     Pl,
     const N: usize,

@@ -49,6 +49,23 @@ pub const LIBM_ULPS: u32 = 3;
 /// As a [`Real`], it is interval arithmetic with outward rounding, where anything
 /// unbounded or undefined on part of the interval gives the whole line
 /// (`docs/MATH.md`, "Certified switching bounds").
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc::bounds::Interval;
+/// use vsc::Real;
+///
+/// let x = Interval::new(-1.0, 2.0);
+/// // x · x encloses x² on [−1, 2], which is [0, 4], and more: each factor varies alone.
+/// let square = x * x;
+/// assert!(square.contains(0.0) && square.contains(4.0) && square.contains(-2.0));
+/// assert!(x.square().contains(4.0) && !x.square().contains(-0.5)); // x² itself: [0, 4]
+/// // Division by an interval around 0 is unbounded.
+/// assert!(!(Interval::point(1.0) / Interval::symmetric(1.0)).is_bounded());
+/// assert_eq!(Interval::symmetric(3.0).magnitude(), 3.0);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Interval {
     /// The lower end.

@@ -105,6 +105,33 @@ where
 /// Whatever the plant's [`TransformedPlant::transform`] panics on (the numeric
 /// reference panics where `∂X/∂q` is singular; generated code returns non-finite
 /// values, which end that attempt instead).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::manifold_point;
+/// use vsc::nalgebra::{Vector1, Vector2};
+/// use vsc::Plant;
+///
+/// let plant = PaperPlant::default();
+/// // x2 = q2 = 0.5 on φ = q1 − q2² = 0: q = (0.25, 0.5), from a guess off the manifold.
+/// let q = manifold_point(&plant, &Vector1::new(0.5), &Vector2::new(1.0, 1.0)).expect("a point");
+/// assert!((q - Vector2::new(0.25, 0.5)).amax() < 1e-12);
+/// assert!(plant.constraint(&q)[0].abs() < 1e-12);
+/// ```
 pub fn manifold_point<Pl, const N: usize, const M: usize, const P: usize>(
     plant: &Pl,
     x2: &SVector<f64, P>,

@@ -9,6 +9,20 @@ use super::trajectory::ReferenceSample;
 use crate::{Real, TransformedPlant};
 
 /// The gains of [`Ctc::ctc`].
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc::nalgebra::{Matrix1, Vector1};
+/// use vsc::CtcGains;
+///
+/// // Error dynamics e'' + G_v e' + G_d e = 0 (eq. 59), critically damped at 4 rad/s.
+/// let gains = CtcGains { g_v: Vector1::new(8.0), g_d: Vector1::new(16.0), g_f: Matrix1::new(0.0) };
+/// assert!(gains.validate().is_ok());
+/// assert!(CtcGains { g_d: Vector1::new(0.0), ..gains }.validate().is_err());
+/// assert_eq!(CtcGains::<f64, 1, 1>::paper_example().g_d[0], 32.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CtcGains<R: Real, const M: usize, const P: usize> {
     /// Velocity gains G_v (diagonal), eq. (59).

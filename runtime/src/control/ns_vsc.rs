@@ -9,6 +9,27 @@ use super::trajectory::ReferenceSample;
 use crate::{Plant, Real};
 
 /// The gains and switching bounds of [`NsVsc::ns_vsc`].
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc::nalgebra::{Matrix2, Vector2};
+/// use vsc::{NsVscGains, SamplingError};
+///
+/// let gains = NsVscGains {
+///     c: Vector2::repeat(5.0),
+///     epsilon1: 0.01,
+///     epsilon2: 1.0,
+///     m_hat: Matrix2::repeat(0.5),
+///     n_hat: Matrix2::repeat(0.5),
+///     h_hat: Vector2::repeat(2.0),
+/// };
+/// assert!(gains.validate().is_ok());
+/// // ε2 must stay below every slope c_i (the condition under eq. 29).
+/// let wide = NsVscGains { epsilon2: 6.0, ..gains };
+/// assert!(matches!(wide.validate(), Err(SamplingError::LayerGrowth { .. })));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NsVscGains<R: Real, const N: usize> {
     /// The sliding surface slopes C = diag(c_i > 0) of eq. (14).
@@ -105,7 +126,59 @@ pub trait NsVsc<R: Real, const N: usize, const M: usize>: Plant<R, N, M> {
     ) -> SVector<R, N>;
 }
 
-/// A Theorem 1 controller: the nominal plant and the gains.
+/// A Theorem 1 controller: the nominal plant and the gains, whose
+/// [`step`](NsVscController::step) computes u once per sampling period from the
+/// measured q and q' (Theorem 1 feeds back no force).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # use vsc_derive::plant;
+/// # plant! {
+/// #     /// A bead of mass m on the wire y = x² under gravity; x is its free coordinate.
+/// #     pub struct Bead {
+/// #         coordinates: [x, y],
+/// #         velocities: [dx, dy],
+/// #         parameters: { m: 1.0 },
+/// #         inertia: [[m, 0.0], [0.0, m]],
+/// #         bias: [0.0, 9.81 * m],
+/// #         constraint: [y - x.powi(2)],
+/// #         tangent: [x],
+/// #     }
+/// # }
+/// use vsc::nalgebra::{Matrix2, Vector1, Vector2};
+/// use vsc::{NsVscController, NsVscGains, ReferenceSample, Signal, StepError};
+///
+/// let gains = NsVscGains {
+///     c: Vector2::repeat(5.0),
+///     epsilon1: 0.01,
+///     epsilon2: 1.0,
+///     m_hat: Matrix2::repeat(0.5),
+///     n_hat: Matrix2::repeat(0.5),
+///     h_hat: Vector2::repeat(2.0),
+/// };
+/// let mut controller = NsVscController::new(Bead::<f64>::default(), gains)?;
+/// // The bead held at the joint reference q_d = (0.5, 0.25) on the wire y = x².
+/// let reference = ReferenceSample {
+///     position: Vector2::new(0.5, 0.25),
+///     velocity: Vector2::zeros(),
+///     acceleration: Vector2::zeros(),
+///     force: Vector1::zeros(),
+/// };
+/// let u = controller.step(&Vector2::new(0.5, 0.25), &Vector2::zeros(), &reference);
+/// // On the reference the law only holds the bead against gravity: K u = K F.
+/// let plant = controller.plant;
+/// # use vsc::Plant;
+/// let q = Vector2::new(0.5, 0.25);
+/// let held = plant.projector(&q) * (u - plant.bias(&q, &Vector2::zeros()));
+/// assert!(held.amax() < 1e-9);
+/// // A NaN reading is refused, naming it, and `step` returns NaN rather than a finite lie.
+/// let nan = Vector2::new(f64::NAN, 0.25);
+/// assert!(matches!(controller.try_step(&nan, &Vector2::zeros(), &reference), Err(StepError::NonFinite { signal: Signal::Q, index: 0, .. })));
+/// assert!(controller.step(&nan, &Vector2::zeros(), &reference).iter().all(|u| u.is_nan()));
+/// # Ok::<(), vsc::SamplingError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NsVscController<Pl, R: Real, const N: usize> {
     /// The nominal model (its parameters are the controller's estimates).

@@ -31,6 +31,24 @@ impl Surface {
 }
 
 /// The gains and switching bounds of [`TVsc::t_vsc`].
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// use vsc::nalgebra::{Matrix1, Vector1};
+/// use vsc::{SamplingError, Surface, TVscGains};
+///
+/// // The paper's gains with the integral surface of eq. (43) and a tenth of its G_f.
+/// let gains = TVscGains {
+///     surface: Surface::Integral,
+///     g_f: Matrix1::new(10.0),
+///     ..TVscGains::<f64, 1, 1>::paper_example()
+/// };
+/// assert!(gains.validate().is_ok());
+/// let negative = TVscGains { w_hat: Vector1::new(-1.0), ..gains };
+/// assert!(matches!(negative.validate(), Err(SamplingError::Gain { gain: "Ŵ", .. })));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TVscGains<R: Real, const M: usize, const P: usize> {
     /// The sliding surface slopes C = diag(c_i > 0) of eq. (43) or (64).

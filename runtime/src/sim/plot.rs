@@ -178,6 +178,37 @@ impl Curve {
 
     /// `|signal − reference(t)|` over one run, solid: its tracking error, for a
     /// [`Scale::Log`] figure.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve};
+    ///
+    /// // Tracking sin t + 0.001: an error of 0.001 at every sample.
+    /// let error = Curve::error_of_run("VSC", &run, |s| s.q[0], |t| t.sin() + 1e-3, Color::VSC);
+    /// assert_eq!(error.points.len(), 101);
+    /// assert!(error.points.iter().all(|&(_, e)| (e - 1e-3).abs() < 1e-15));
+    /// ```
     pub fn error_of_run<const N: usize, const M: usize>(
         name: &str,
         run: &Run<N, M>,
@@ -216,6 +247,41 @@ impl Curve {
 
     /// The same curve, allowed to leave the axis range (with its peak in the legend)
     /// rather than squash the others.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve, Figure};
+    ///
+    /// // A run that loses tracking (here q · 10⁶) would squash the others to a flat line.
+    /// let lost = Curve::of_run("CTC", &run, |s| 1e6 * s.q[0], Color::CTC).clipped();
+    /// assert!(lost.may_clip);
+    /// let figure = Figure::new("q", 0.0..2.0, "q (m)")
+    ///     .with(Curve::of_run("VSC", &run, |s| s.q[0], Color::VSC))
+    ///     .with(lost);
+    /// figure.save(&std::env::temp_dir().join("vsc-doc-clipped.png"))?;
+    /// # Ok::<(), vsc::sim::plot::PlotError>(())
+    /// ```
     pub fn clipped(mut self) -> Self {
         self.may_clip = true;
         self
@@ -277,6 +343,44 @@ impl Figure {
     }
 
     /// The same figure on a log10 axis, values below `floor` drawn at `floor`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve, Figure};
+    ///
+    /// // |q − sin t| is 0 here: drawn at the floor, 10⁻¹², the bottom of the axis.
+    /// let figure = Figure::new("tracking error", 0.0..2.0, "|q − q_d| (m)")
+    ///     .with(Curve::error_of_run("run", &run, |s| s.q[0], f64::sin, Color::VSC))
+    ///     .log(1e-12);
+    /// let path = std::env::temp_dir().join("vsc-doc-error.svg");
+    /// figure.save(&path)?;
+    /// assert!(std::fs::read_to_string(&path)?.contains("tracking error"));
+    /// // A floor that is not positive is refused, saying what to give.
+    /// let error = figure.clone().log(0.0).save(&path).unwrap_err();
+    /// assert!(error.to_string().contains("give a positive finite floor"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn log(mut self, floor: f64) -> Self {
         self.scale = Scale::Log { floor };
         self
@@ -284,6 +388,21 @@ impl Figure {
 
     /// The same figure with the limits `±limits[joint]` of
     /// [`Options::actuator_limits`](super::Options::actuator_limits), if set.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// use vsc::nalgebra::Vector2;
+    /// use vsc::sim::plot::Figure;
+    ///
+    /// let limits = Some(Vector2::new(40.0, 25.0));
+    /// let u2 = Figure::new("u2", 0.0..3.0, "u2 (N)").with_actuator_limits(limits.as_ref(), 1);
+    /// assert_eq!(u2.limits.iter().map(|l| l.value).collect::<Vec<_>>(), [25.0, -25.0]);
+    /// assert_eq!(u2.limits[0].label, "actuator limit ±25.0");
+    /// // Without limits (Options::actuator_limits = None), nothing is drawn.
+    /// assert!(Figure::new("u2", 0.0..3.0, "u2 (N)").with_actuator_limits::<2>(None, 1).limits.is_empty());
+    /// ```
     pub fn with_actuator_limits<const N: usize>(
         mut self,
         limits: Option<&SVector<f64, N>>,
