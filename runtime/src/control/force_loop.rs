@@ -22,6 +22,36 @@ use crate::Real;
 /// Write `ḡ` for the largest Gershgorin bound of G_f's eigenvalues,
 /// `maxᵢ (G_ii + Σ_(j≠i) |G_ij|)` (G_f's largest eigenvalue when it is diagonal, as in
 /// the paper).
+///
+/// # Example
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # use vsc_derive::plant;
+/// # plant! {
+/// #     pub struct Bead {
+/// #         coordinates: [x, y],
+/// #         velocities: [dx, dy],
+/// #         parameters: { m: 1.0 },
+/// #         inertia: [[m, 0.0], [0.0, m]],
+/// #         bias: [0.0, 9.81 * m],
+/// #         constraint: [y - x.powi(2)],
+/// #         tangent: [x],
+/// #     }
+/// # }
+/// use vsc::{ForceFilter, SamplingError, TVscController, TVscGains};
+///
+/// // The paper's G_f = 100 at 1 kHz.
+/// let build = |filter| TVscController::with_force_filter(Bead::<f64>::default(), TVscGains::paper_example(), 1e-3, filter);
+/// let a = |filter| build(filter).map(|c| c.force_loop().coefficient());
+/// assert_eq!(a(ForceFilter::Deadbeat)?, 1.0 / 101.0);
+/// // A 100 rad/s force bandwidth averages the reading over about 10 periods.
+/// assert!((a(ForceFilter::Bandwidth(100.0))? - (1.0 - (-0.1f64).exp()) / 101.0).abs() < 1e-15);
+/// assert!(a(ForceFilter::OneSampleDelay)? < 1.0 / (4.0 * 100.0));
+/// // The raw reading, a = 1: a (1 + g) = 101 breaks 0 < a (1 + g) < 2.
+/// assert!(matches!(a(ForceFilter::Coefficient(1.0)), Err(SamplingError::UnstableForceLoop { .. })));
+/// # Ok::<(), SamplingError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum ForceFilter<R> {
     /// `a = 1 / (1 + ḡ)`: the fastest choice. For a scalar (or `g I`) G_f the force

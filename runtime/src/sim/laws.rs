@@ -195,6 +195,59 @@ pub struct Tracking<C, T> {
 
 /// McClamroch and Wang's computed torque controller with a nominal `plant` tracking
 /// `trajectory`.
+///
+/// # Example
+///
+/// The paper's comparison on a bead twice as heavy as its model: computed torque
+/// ([`CtcLaw`]) loses the track, T-VSC ([`TVscLaw`]) keeps it.
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # use vsc_derive::plant;
+/// # plant! {
+/// #     pub struct Bead {
+/// #         coordinates: [x, y],
+/// #         velocities: [dx, dy],
+/// #         parameters: { m: 1.0 },
+/// #         inertia: [[m, 0.0], [0.0, m]],
+/// #         bias: [0.0, 9.81 * m],
+/// #         constraint: [y - x.powi(2)],
+/// #         tangent: [x],
+/// #     }
+/// # }
+/// use vsc::nalgebra::Vector2;
+/// use vsc::sim::{CtcLaw, Options, Run, TVscLaw, simulate};
+/// use vsc::{CtcGains, ForceFilter, ModelErrorBounds, PaperTrajectory, ReferenceSample, TVscGains, Trajectory};
+///
+/// let ctc = CtcLaw {
+///     plant: Bead::default(),
+///     gains: CtcGains::paper_example(),
+///     trajectory: PaperTrajectory, // x2d = t/2 − 1, λ_d = 3
+///     force_filter: ForceFilter::Deadbeat,
+/// };
+/// let vsc = TVscLaw {
+///     plant: Bead::default(),
+///     gains: TVscGains::paper_example(),
+///     trajectory: PaperTrajectory,
+///     force_filter: ForceFilter::Deadbeat,
+///     model_error: ModelErrorBounds::default(),
+/// };
+/// let (truth, options) = (Bead { m: 2.0 }, Options { t_end: 2.0, ..Options::default() });
+/// let (q0, qd0) = (Vector2::new(-1.0, 1.0), Vector2::new(0.5, -1.0)); // on y = x², on the reference
+/// let worst = |run: &Run<2, 1>| {
+///     let error = |s: &vsc::sim::Sample<2, 1>| {
+///         let reference: ReferenceSample<f64, 1, 1> = PaperTrajectory.sample(s.t);
+///         (s.q[0] - reference.position[0]).abs()
+///     };
+///     run.samples.iter().map(error).fold(0.0, f64::max)
+/// };
+/// let (ctc_error, vsc_error) = (
+///     worst(&simulate(&truth, &ctc, &q0, &qd0, &options)?),
+///     worst(&simulate(&truth, &vsc, &q0, &qd0, &options)?),
+/// );
+/// assert!(vsc_error < 0.01 && ctc_error > 10.0 * vsc_error, "{ctc_error} {vsc_error}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct CtcLaw<Pl, T, const M: usize, const P: usize> {
     /// The nominal model.
     pub plant: Pl,

@@ -74,6 +74,10 @@ pub const SUPERSAMPLING: u32 = 3;
 /// The width kept right of the plot for the legend, at scale 1.
 const LEGEND_WIDTH: u32 = 300;
 
+/// The space left above and below the values on a linear axis, as a fraction of their
+/// span.
+const LINEAR_PAD: f64 = 0.08;
+
 /// A curve may stretch the y axis to at most this many times the span of the curves
 /// that may not be clipped; beyond, it is clipped and its legend entry says so.
 const CLIP_FACTOR: f64 = 6.0;
@@ -510,10 +514,17 @@ impl Figure {
             })
             .collect();
         let limits: Vec<f64> = self.limits.iter().map(|l| map(l.value)).collect();
-        let (mut y_range, clipped) = y_range(&curves, &limits);
-        if log_floor.is_some() {
-            y_range = y_range.start.floor()..y_range.end.ceil().max(y_range.start.floor() + 1.0);
-        }
+        let (y_range, clipped) = match log_floor {
+            None => y_range(&curves, &limits, LINEAR_PAD),
+            // Whole decades around the values, unpadded (a pad of a linear axis's
+            // kind adds a decade at each end), never below the floor's decade:
+            // nothing is drawn beneath the floor.
+            Some(floor) => {
+                let (range, clipped) = y_range(&curves, &limits, 0.0);
+                let start = range.start.floor().max(floor.log10().floor());
+                (start..range.end.ceil().max(start + 1.0), clipped)
+            }
+        };
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", px(26)))
@@ -594,11 +605,12 @@ fn register_figure_font() -> Result<(), String> {
         .clone()
 }
 
-/// The y axis over the (mapped) curves and limits: everything, unless a `may_clip`
-/// curve would stretch it beyond [`CLIP_FACTOR`] times the others' span; then the
-/// others' range, padded so that the clipped curve is seen leaving it. `true` if
+/// The y axis over the (mapped) curves and limits: everything, with `pad` times its
+/// span above and below, unless a `may_clip` curve would stretch it beyond
+/// [`CLIP_FACTOR`] times the others' span; then the others' range, padded on the side
+/// the clipped curve leaves by so that it is seen leaving. `true` if
 /// something is clipped.
-fn y_range(curves: &[Curve], limits: &[f64]) -> (Range<f64>, bool) {
+fn y_range(curves: &[Curve], limits: &[f64], pad: f64) -> (Range<f64>, bool) {
     let kept = bounds(
         curves
             .iter()
@@ -614,11 +626,15 @@ fn y_range(curves: &[Curve], limits: &[f64]) -> (Range<f64>, bool) {
     );
     let span = |(lo, hi): (f64, f64)| (hi - lo).max(1e-3 * lo.abs().max(hi.abs()).max(1.0));
     if span(all) <= CLIP_FACTOR * span(kept) {
-        let pad = 0.08 * span(all);
+        let pad = pad * span(all);
         (all.0 - pad..all.1 + pad, false)
     } else {
-        let pad = 0.5 * span(kept);
-        (kept.0 - pad..kept.1 + pad, true)
+        // The wide pad only on the side the clipped curve leaves by, so that a
+        // quantity that is never negative (a distance) gets no negative half.
+        let (wide, narrow) = (0.5 * span(kept), pad * span(kept));
+        let below = if all.0 < kept.0 { wide } else { narrow };
+        let above = if all.1 > kept.1 { wide } else { narrow };
+        (kept.0 - below..kept.1 + above, true)
     }
 }
 
@@ -832,6 +848,10 @@ mod tests {
         // e^{−10} ≈ 4.5e-5 down to the zero error's floor 1e-12: decades 10⁰ … 10⁻¹².
         assert!(svg.contains("10⁻¹²"), "no floor decade in the axis");
         assert!(svg.contains("10⁰"), "no top decade in the axis");
+        // Nothing is drawn below the floor, so no decade is shown below it, and none
+        // above the largest value's.
+        assert!(!svg.contains("10⁻¹³"), "a decade below the floor");
+        assert!(!svg.contains("10¹"), "a decade above the values");
         assert!(svg.contains("<polyline"), "no curve drawn");
     }
 
@@ -867,6 +887,23 @@ mod tests {
         assert_eq!(split_at_turns(&v), vec![v[..2].to_vec(), v[1..].to_vec()]);
         let line = [(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)];
         assert_eq!(split_at_turns(&line), vec![line.to_vec()]);
+    }
+
+    #[test]
+    fn a_clipped_curve_pads_only_the_side_it_leaves_by() {
+        let curve = |points: Vec<(f64, f64)>, may_clip| Curve {
+            label: String::new(),
+            color: Color::VSC,
+            stroke: Stroke::Solid,
+            points,
+            may_clip,
+        };
+        // A distance in [0, 1] and one that runs away upwards, to 100.
+        let kept = curve(vec![(0.0, 0.0), (1.0, 1.0)], false);
+        let lost = curve(vec![(0.0, 0.0), (1.0, 100.0)], true);
+        let (range, clipped) = y_range(&[kept, lost], &[], LINEAR_PAD);
+        assert!(clipped);
+        assert_eq!(range, -LINEAR_PAD..1.5);
     }
 
     #[test]

@@ -90,6 +90,41 @@ pub struct SensorNoise {
 }
 
 /// What to simulate and how.
+///
+/// # Example
+///
+/// A digital controller at 100 Hz whose actuators cannot give what it asks:
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # use vsc_derive::plant;
+/// # plant! {
+/// #     pub struct Bead {
+/// #         coordinates: [x, y],
+/// #         velocities: [dx, dy],
+/// #         parameters: { m: 1.0 },
+/// #         inertia: [[m, 0.0], [0.0, m]],
+/// #         bias: [0.0, 9.81 * m],
+/// #         constraint: [y - x.powi(2)],
+/// #     }
+/// # }
+/// use vsc::nalgebra::Vector2;
+/// use vsc::sim::{Mode, OpenLoop, Options, simulate};
+///
+/// let push = OpenLoop(|_t: f64| Vector2::new(2.0, 20.0)); // asks for 20 N on y
+/// let options = Options {
+///     t_end: 0.5,
+///     output_step: 0.01,
+///     mode: Mode::Sampled { rate: 100.0 },
+///     actuator_limits: Some(Vector2::new(5.0, 15.0)),
+///     ..Options::default()
+/// };
+/// let run = simulate(&Bead::default(), &push, &Vector2::zeros(), &Vector2::zeros(), &options)?;
+/// let last = run.last_good().unwrap();
+/// assert_eq!((last.u_commanded[1], last.u[1]), (20.0, 15.0)); // clipped to the limit
+/// assert!((run.saturated[1] - 0.5).abs() < 1e-9 && run.saturated[0] == 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Options<const N: usize> {
     /// End time (the run starts at 0).
     pub t_end: f64,
