@@ -74,6 +74,10 @@ pub const SUPERSAMPLING: u32 = 3;
 /// The width kept right of the plot for the legend, at scale 1.
 const LEGEND_WIDTH: u32 = 300;
 
+/// The space left above and below the values on a linear axis, as a fraction of their
+/// span.
+const LINEAR_PAD: f64 = 0.08;
+
 /// A curve may stretch the y axis to at most this many times the span of the curves
 /// that may not be clipped; beyond, it is clipped and its legend entry says so.
 const CLIP_FACTOR: f64 = 6.0;
@@ -178,6 +182,37 @@ impl Curve {
 
     /// `|signal − reference(t)|` over one run, solid: its tracking error, for a
     /// [`Scale::Log`] figure.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve};
+    ///
+    /// // Tracking sin t + 0.001: an error of 0.001 at every sample.
+    /// let error = Curve::error_of_run("VSC", &run, |s| s.q[0], |t| t.sin() + 1e-3, Color::VSC);
+    /// assert_eq!(error.points.len(), 101);
+    /// assert!(error.points.iter().all(|&(_, e)| (e - 1e-3).abs() < 1e-15));
+    /// ```
     pub fn error_of_run<const N: usize, const M: usize>(
         name: &str,
         run: &Run<N, M>,
@@ -216,6 +251,41 @@ impl Curve {
 
     /// The same curve, allowed to leave the axis range (with its peak in the legend)
     /// rather than squash the others.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve, Figure};
+    ///
+    /// // A run that loses tracking (here q · 10⁶) would squash the others to a flat line.
+    /// let lost = Curve::of_run("CTC", &run, |s| 1e6 * s.q[0], Color::CTC).clipped();
+    /// assert!(lost.may_clip);
+    /// let figure = Figure::new("q", 0.0..2.0, "q (m)")
+    ///     .with(Curve::of_run("VSC", &run, |s| s.q[0], Color::VSC))
+    ///     .with(lost);
+    /// figure.save(&std::env::temp_dir().join("vsc-doc-clipped.png"))?;
+    /// # Ok::<(), vsc::sim::plot::PlotError>(())
+    /// ```
     pub fn clipped(mut self) -> Self {
         self.may_clip = true;
         self
@@ -277,6 +347,44 @@ impl Figure {
     }
 
     /// The same figure on a log10 axis, values below `floor` drawn at `floor`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// # use vsc::nalgebra::SVector;
+    /// # use vsc::sim::{Run, Sample};
+    /// # let sample = |t: f64| Sample::<1, 1> {
+    /// #     t,
+    /// #     q: SVector::from([t.sin()]),
+    /// #     qd: SVector::from([t.cos()]),
+    /// #     lambda: SVector::from([1.0]),
+    /// #     lambda_measured: SVector::from([1.0]),
+    /// #     u: SVector::from([t.cos()]),
+    /// #     u_commanded: SVector::from([t.cos()]),
+    /// #     drift_position: 0.0,
+    /// #     drift_velocity: 0.0,
+    /// # };
+    /// # let run: Run<1, 1> = Run {
+    /// #     samples: (0..=100).map(|k| sample(0.02 * k as f64)).collect(),
+    /// #     divergence: None,
+    /// #     saturated: SVector::zeros(),
+    /// # };
+    /// // `run`: 100 samples of q = sin t over t in [0, 2].
+    /// use vsc::sim::plot::{Color, Curve, Figure};
+    ///
+    /// // |q − sin t| is 0 here: drawn at the floor, 10⁻¹², the bottom of the axis.
+    /// let figure = Figure::new("tracking error", 0.0..2.0, "|q − q_d| (m)")
+    ///     .with(Curve::error_of_run("run", &run, |s| s.q[0], f64::sin, Color::VSC))
+    ///     .log(1e-12);
+    /// let path = std::env::temp_dir().join("vsc-doc-error.svg");
+    /// figure.save(&path)?;
+    /// assert!(std::fs::read_to_string(&path)?.contains("tracking error"));
+    /// // A floor that is not positive is refused, saying what to give.
+    /// let error = figure.clone().log(0.0).save(&path).unwrap_err();
+    /// assert!(error.to_string().contains("give a positive finite floor"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn log(mut self, floor: f64) -> Self {
         self.scale = Scale::Log { floor };
         self
@@ -284,6 +392,21 @@ impl Figure {
 
     /// The same figure with the limits `±limits[joint]` of
     /// [`Options::actuator_limits`](super::Options::actuator_limits), if set.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # extern crate vsc_runtime as vsc;
+    /// use vsc::nalgebra::Vector2;
+    /// use vsc::sim::plot::Figure;
+    ///
+    /// let limits = Some(Vector2::new(40.0, 25.0));
+    /// let u2 = Figure::new("u2", 0.0..3.0, "u2 (N)").with_actuator_limits(limits.as_ref(), 1);
+    /// assert_eq!(u2.limits.iter().map(|l| l.value).collect::<Vec<_>>(), [25.0, -25.0]);
+    /// assert_eq!(u2.limits[0].label, "actuator limit ±25.0");
+    /// // Without limits (Options::actuator_limits = None), nothing is drawn.
+    /// assert!(Figure::new("u2", 0.0..3.0, "u2 (N)").with_actuator_limits::<2>(None, 1).limits.is_empty());
+    /// ```
     pub fn with_actuator_limits<const N: usize>(
         mut self,
         limits: Option<&SVector<f64, N>>,
@@ -391,10 +514,17 @@ impl Figure {
             })
             .collect();
         let limits: Vec<f64> = self.limits.iter().map(|l| map(l.value)).collect();
-        let (mut y_range, clipped) = y_range(&curves, &limits);
-        if log_floor.is_some() {
-            y_range = y_range.start.floor()..y_range.end.ceil().max(y_range.start.floor() + 1.0);
-        }
+        let (y_range, clipped) = match log_floor {
+            None => y_range(&curves, &limits, LINEAR_PAD),
+            // Whole decades around the values, unpadded (a pad of a linear axis's
+            // kind adds a decade at each end), never below the floor's decade:
+            // nothing is drawn beneath the floor.
+            Some(floor) => {
+                let (range, clipped) = y_range(&curves, &limits, 0.0);
+                let start = range.start.floor().max(floor.log10().floor());
+                (start..range.end.ceil().max(start + 1.0), clipped)
+            }
+        };
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", px(26)))
@@ -475,11 +605,12 @@ fn register_figure_font() -> Result<(), String> {
         .clone()
 }
 
-/// The y axis over the (mapped) curves and limits: everything, unless a `may_clip`
-/// curve would stretch it beyond [`CLIP_FACTOR`] times the others' span; then the
-/// others' range, padded so that the clipped curve is seen leaving it. `true` if
+/// The y axis over the (mapped) curves and limits: everything, with `pad` times its
+/// span above and below, unless a `may_clip` curve would stretch it beyond
+/// [`CLIP_FACTOR`] times the others' span; then the others' range, padded on the side
+/// the clipped curve leaves by so that it is seen leaving. `true` if
 /// something is clipped.
-fn y_range(curves: &[Curve], limits: &[f64]) -> (Range<f64>, bool) {
+fn y_range(curves: &[Curve], limits: &[f64], pad: f64) -> (Range<f64>, bool) {
     let kept = bounds(
         curves
             .iter()
@@ -495,11 +626,15 @@ fn y_range(curves: &[Curve], limits: &[f64]) -> (Range<f64>, bool) {
     );
     let span = |(lo, hi): (f64, f64)| (hi - lo).max(1e-3 * lo.abs().max(hi.abs()).max(1.0));
     if span(all) <= CLIP_FACTOR * span(kept) {
-        let pad = 0.08 * span(all);
+        let pad = pad * span(all);
         (all.0 - pad..all.1 + pad, false)
     } else {
-        let pad = 0.5 * span(kept);
-        (kept.0 - pad..kept.1 + pad, true)
+        // The wide pad only on the side the clipped curve leaves by, so that a
+        // quantity that is never negative (a distance) gets no negative half.
+        let (wide, narrow) = (0.5 * span(kept), pad * span(kept));
+        let below = if all.0 < kept.0 { wide } else { narrow };
+        let above = if all.1 > kept.1 { wide } else { narrow };
+        (kept.0 - below..kept.1 + above, true)
     }
 }
 
@@ -713,6 +848,10 @@ mod tests {
         // e^{−10} ≈ 4.5e-5 down to the zero error's floor 1e-12: decades 10⁰ … 10⁻¹².
         assert!(svg.contains("10⁻¹²"), "no floor decade in the axis");
         assert!(svg.contains("10⁰"), "no top decade in the axis");
+        // Nothing is drawn below the floor, so no decade is shown below it, and none
+        // above the largest value's.
+        assert!(!svg.contains("10⁻¹³"), "a decade below the floor");
+        assert!(!svg.contains("10¹"), "a decade above the values");
         assert!(svg.contains("<polyline"), "no curve drawn");
     }
 
@@ -748,6 +887,23 @@ mod tests {
         assert_eq!(split_at_turns(&v), vec![v[..2].to_vec(), v[1..].to_vec()]);
         let line = [(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)];
         assert_eq!(split_at_turns(&line), vec![line.to_vec()]);
+    }
+
+    #[test]
+    fn a_clipped_curve_pads_only_the_side_it_leaves_by() {
+        let curve = |points: Vec<(f64, f64)>, may_clip| Curve {
+            label: String::new(),
+            color: Color::VSC,
+            stroke: Stroke::Solid,
+            points,
+            may_clip,
+        };
+        // A distance in [0, 1] and one that runs away upwards, to 100.
+        let kept = curve(vec![(0.0, 0.0), (1.0, 1.0)], false);
+        let lost = curve(vec![(0.0, 0.0), (1.0, 100.0)], true);
+        let (range, clipped) = y_range(&[kept, lost], &[], LINEAR_PAD);
+        assert!(clipped);
+        assert_eq!(range, -LINEAR_PAD..1.5);
     }
 
     #[test]
