@@ -117,8 +117,9 @@ impl Op {
 impl Program {
     /// The input entries `(input, index)` a non-finite value of which makes every entry
     /// of every output non-finite, whatever the other inputs are: those that reach
-    /// each entry through operations that keep a non-finite operand non-finite
-    /// ([`Op`]'s rule). A control law needs its NaN taint only for the others.
+    /// each entry through operations that keep a non-finite operand non-finite (the
+    /// rule of each operation is `Op::keeps_non_finite`). A control law needs its NaN
+    /// taint only for the others.
     ///
     /// By induction over the statements: the set of a statement is the union of the
     /// sets of its operands that its operation keeps non-finite (an input is its own
