@@ -192,7 +192,15 @@ pub fn store(kind: &Kind, cache_dir: &Path, key: &str, content: &str) -> Result<
     fs::create_dir_all(&dir).map_err(io(format!("create {}", dir.display())))?;
     let temporary = temporary_path(&dir, key);
     let entry = format!("{}{}\n{content}", kind.header, sha256(content.as_bytes()));
-    fs::write(&temporary, entry).map_err(io(format!("write {}", temporary.display())))?;
     let target = entry_path(kind, cache_dir, key);
-    fs::rename(&temporary, &target).map_err(io(format!("write {}", target.display())))
+    let written = fs::write(&temporary, entry)
+        .map_err(io(format!("write {}", temporary.display())))
+        .and_then(|()| {
+            fs::rename(&temporary, &target).map_err(io(format!("write {}", target.display())))
+        });
+    if written.is_err() {
+        // Nothing is left behind: a half-written temporary file only takes space.
+        let _ = fs::remove_file(&temporary);
+    }
+    written
 }

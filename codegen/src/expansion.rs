@@ -83,7 +83,7 @@ pub fn load(key: &str, settings: &Settings) -> Option<String> {
 pub fn store(key: &str, spec: &PlantSpec, output: &TokenStream, settings: &Settings) -> String {
     let mut source = String::new();
     if let Some(robot) = spec.dynamics.robot() {
-        let path = robot.path.display().to_string();
+        let path = robot.read_at.display().to_string();
         if path.contains(['\n', '\r']) {
             return output.to_string();
         }

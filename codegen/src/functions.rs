@@ -163,6 +163,8 @@ mod tests {
     fn keeps_non_finite_holds_for_every_non_finite_argument_and_only_then() {
         let non_finite = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
         for f in FUNCTIONS {
+            // The flag is one for all arguments: only one-argument functions may set it.
+            assert!(!f.keeps_non_finite || f.arity == 1, "{}", f.name);
             let results: Vec<f64> = non_finite.iter().map(|&a| evaluate(f, a, 1.0)).collect();
             let kept = results.iter().all(|r| !r.is_finite());
             assert_eq!(kept, f.keeps_non_finite, "{}: {results:?}", f.name);

@@ -24,6 +24,9 @@ pub struct Robot {
     pub joint_lines: Vec<Option<usize>>,
     /// The path as the declaration wrote it, for messages.
     pub written: String,
+    /// The path the file was read at, before symbolic links are resolved: a cached
+    /// expansion reads it again there, so that a link pointed at another file misses.
+    pub read_at: PathBuf,
     /// The SHA-256 of the text read, in hex: a cached expansion is used only while
     /// the file still has it.
     pub sha256: String,
@@ -122,11 +125,24 @@ pub fn load(literal: &LitStr) -> syn::Result<Robot> {
     })?;
     let parsed = urdf_rs::read_from_string(&text)
         .map_err(|e| fail(format!("`{relative}` is not a valid URDF: {e}")))?;
-    let path = path.canonicalize().unwrap_or(path);
-    robot(&parsed, &path, &relative, &text).map_err(|(line, message)| match line {
+    let canonical = path.canonicalize().unwrap_or_else(|_| path.clone());
+    let files = Files {
+        canonical: &canonical,
+        read_at: &path,
+        written: &relative,
+    };
+    robot(&parsed, &files, &text).map_err(|(line, message)| match line {
         Some(line) => fail(format!("{relative}:{line}: {message}")),
         None => fail(format!("{relative}: {message}")),
     })
+}
+
+/// Where a URDF came from: its canonical path (for cargo to track it), the path it was
+/// read at, and the path as the declaration wrote it.
+struct Files<'a> {
+    canonical: &'a Path,
+    read_at: &'a Path,
+    written: &'a str,
 }
 
 /// Whether `name` can name a Rust item as written: an identifier, not a keyword, not
@@ -163,12 +179,7 @@ fn line_of(text: &str, element: &str, name: &str) -> Option<usize> {
         .map(|at| text[..at].matches('\n').count() + 1)
 }
 
-fn robot(
-    parsed: &urdf_rs::Robot,
-    path: &Path,
-    written: &str,
-    text: &str,
-) -> Result<Robot, Problem> {
+fn robot(parsed: &urdf_rs::Robot, files: &Files, text: &str) -> Result<Robot, Problem> {
     let link_at = |name: &str, message: String| (line_of(text, "link", name), message);
     let joint_at = |name: &str, message: String| (line_of(text, "joint", name), message);
     if parsed.links.is_empty() {
@@ -310,11 +321,12 @@ fn robot(
         .map(|name| line_of(text, "joint", name))
         .collect();
     Ok(Robot {
-        path: path.to_path_buf(),
+        path: files.canonical.to_path_buf(),
         bodies,
         joints,
         joint_lines,
-        written: written.to_string(),
+        written: files.written.to_string(),
+        read_at: files.read_at.to_path_buf(),
         sha256: crate::cache::sha256(text.as_bytes()),
     })
 }

@@ -218,3 +218,37 @@ fn an_edited_urdf_misses() {
         "{expansion}"
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_urdf_link_pointed_at_another_file_misses() {
+    let dir = scratch("urdf-link");
+    let original = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/urdf/planar3.urdf");
+    let text = std::fs::read_to_string(original).unwrap();
+    let (first, second) = (dir.join("first.urdf"), dir.join("second.urdf"));
+    std::fs::write(&first, &text).unwrap();
+    std::fs::write(
+        &second,
+        text.replacen("<mass value=\"", "<mass value=\"1", 1),
+    )
+    .unwrap();
+    let link = dir.join("robot.urdf");
+    std::os::unix::fs::symlink(&first, &link).unwrap();
+    let declaration = format!(
+        "pub struct Planar3 {{ urdf: {:?}, constraint: [tool.z + 0.5, tool.r02], }}",
+        link.display().to_string()
+    );
+    source(vsc_codegen::expand_with(
+        tokens(&declaration),
+        &settings(&dir),
+    ));
+    std::fs::remove_dir_all(dir.join("derivations")).unwrap();
+    // The link now names the other file: the entry, made from the first, must not be used.
+    std::fs::remove_file(&link).unwrap();
+    std::os::unix::fs::symlink(&second, &link).unwrap();
+    let expansion = vsc_codegen::expand_with(tokens(&declaration), &without_python(&dir));
+    assert!(
+        expansion.to_string().contains("compile_error"),
+        "{expansion}"
+    );
+}
