@@ -2,7 +2,13 @@
 //! 10 N, while the tool traces a circle on the table: variable structure control of
 //! the transformed model (Theorem 2 with the integral surface, eq. 43-47) with masses
 //! 30 % off, run as a 1 kHz digital controller with the sampled force loop, against
-//! the computed torque controller (eq. 59) on the same loop.
+//! the computed torque controller (eq. 59) on the same loop. T-VSC's switching gain Ŵ
+//! is certified first (`vsc::bounds::certify_tube`): an upper bound on |W_eff| of the
+//! sliding condition (eq. 46) over every mass from the URDF's to 30 % more, along the
+//! whole circle, in a tube of tracking errors about it; the run is checked to stay in
+//! the tube. (With three free coordinates, Ŵ_i > |W_eff,i| is what vsc certifies; the
+//! sliding condition also needs the coupling through `N⁻¹N⁰` to be weak enough, which
+//! it does not certify: `docs/MATH.md`, "Which x2'' the sliding condition needs".)
 //!
 //! ```text
 //! cargo run --release --example urdf_arm
@@ -23,14 +29,18 @@ mod table;
 use std::error::Error;
 use std::f64::consts::PI;
 use std::path::Path;
+use std::time::Instant;
 
-use vsc::bounds::manifold_point;
+use vsc::bounds::{
+    BoundsError, Certification, CertifiedTransformed, Interval, TrajectoryTube, certify_tube,
+    manifold_point,
+};
 use vsc::nalgebra::{Matrix3, SVector, Vector3, Vector6};
 use vsc::sim::plot::{Color, Curve, Figure};
 use vsc::sim::{CtcLaw, InvalidRun, Mode, Options, Run, Sample, TVscLaw, simulate};
 use vsc::{
-    CtcGains, ForceFilter, ModelErrorBounds, ReferenceSample, Surface, TVscGains, Trajectory,
-    TransformedPlant,
+    CtcGains, ForceFilter, ModelErrorBounds, Parameters, Real, ReferenceSample, Surface, TVscGains,
+    Trajectory, TransformedPlant,
 };
 
 use table::{Table, sci};
@@ -60,16 +70,24 @@ impl Circle {
     const FORCE: [f64; 3] = [10.0, 0.0, 0.0];
 }
 
-impl Trajectory<f64, 3, 3> for Circle {
-    fn sample(&self, t: f64) -> ReferenceSample<f64, 3, 3> {
+/// Written for any [`Real`], so that the certification can evaluate it over intervals
+/// of time.
+impl<R: Real> Trajectory<R, 3, 3> for Circle {
+    fn sample(&self, t: R) -> ReferenceSample<R, 3, 3> {
         let omega = 2.0 * PI / Self::PERIOD;
-        let (sin, cos) = (omega * t).sin_cos();
-        let r = Self::RADIUS;
+        let angle = R::from_f64(omega) * t;
+        let (sin, cos) = (angle.sin(), angle.cos());
+        let [r, v, a] = [1, 2, 3].map(|power| R::from_f64(Self::RADIUS * omega.powi(power - 1)));
+        let zero = R::from_f64(0.0);
         ReferenceSample {
-            position: Vector3::new(Self::CENTER[0] + r * cos, Self::CENTER[1] + r * sin, 0.0),
-            velocity: Vector3::new(-r * omega * sin, r * omega * cos, 0.0),
-            acceleration: Vector3::new(-r * omega * omega * cos, -r * omega * omega * sin, 0.0),
-            force: Vector3::from(Self::FORCE),
+            position: Vector3::new(
+                R::from_f64(Self::CENTER[0]) + r * cos,
+                R::from_f64(Self::CENTER[1]) + r * sin,
+                zero,
+            ),
+            velocity: Vector3::new(-(v * sin), v * cos, zero),
+            acceleration: Vector3::new(-(a * cos), -(a * sin), zero),
+            force: Vector3::from(Self::FORCE.map(R::from_f64)),
         }
     }
 }
@@ -85,10 +103,20 @@ const MASS_ERROR: f64 = 1.3;
 const SLOPE: f64 = 10.0;
 /// The force feedback gain G_f of eq. (35) and (59), both controllers.
 const FORCE_GAIN: f64 = 100.0;
-/// T-VSC's switching bound Ŵ per free coordinate: above the share of the 30 % mass
-/// error in each free coordinate's acceleration (gravity and inertia of the arm; tool
-/// position m/s², heading 1/s²).
-const W_HAT: [f64; 3] = [6.0, 6.0, 20.0];
+/// The margin on the certified bound of |W_eff| that gives T-VSC's Ŵ.
+const MARGIN: f64 = 1.1;
+/// The tube about the circle Ŵ is certified over: tracking errors of the tool's
+/// position (m) and heading (rad) up to TUBE, of their rates (m/s, rad/s) up to
+/// TUBE_RATE. The run is checked to stay inside; T-VSC's stays within a third of it.
+const TUBE: f64 = 2e-4;
+const TUBE_RATE: f64 = 4e-3;
+/// The certification stops once each upper bound is within GAP (relative) of the
+/// largest |W_eff,i| found, or at most ABSOLUTE (m/s², rad/s²: the heading's W_eff is
+/// all but zero), or after BUDGET boxes. The bound holds whatever the three; they set
+/// how tight it is and how long it takes.
+const GAP: f64 = 0.1;
+const ABSOLUTE: f64 = 0.5;
+const BUDGET: usize = 3000;
 
 /// The joint configuration the arm starts from, near the circle's start with the tool
 /// pointing down (from tests/urdf/arm6.urdf's geometry); the start on the manifold is
@@ -145,9 +173,64 @@ fn initial_state(arm: &Arm6) -> Result<(Vector6<f64>, Vector6<f64>), Box<dyn Err
     Ok((q, arm.transform(&q) * xd))
 }
 
-/// One controller, with the nominal arm as its model, on the heavier true arm, at 1 kHz.
+/// T-VSC's gains without Ŵ: the integral surface of eq. (43) with slope SLOPE.
+fn tvsc_gains() -> TVscGains<f64, 3, 3> {
+    TVscGains {
+        c: Vector3::repeat(SLOPE),
+        epsilon1: 0.002,
+        epsilon2: 1.0,
+        w_hat: Vector3::zeros(),
+        g_f: Matrix3::from_diagonal_element(FORCE_GAIN),
+        surface: Surface::Integral,
+    }
+}
+
+/// The certified bound on |W_eff| of the sliding condition (eq. 46,
+/// `vsc::bounds::certify_tube`): over every link between its URDF mass and MASS_ERROR
+/// times it, the whole circle, and the tube about it, starting Newton's method on the
+/// manifold from `q0`.
+fn certify(q0: &Vector6<f64>) -> Result<CertifiedTransformed<6, 3, 7>, BoundsError> {
+    let nominal = Arm6::default();
+    let parameters = nominal
+        .parameters()
+        .map(|mass| Interval::new(mass, MASS_ERROR * mass));
+    let tube = TrajectoryTube {
+        trajectory: Circle,
+        time: Interval::new(0.0, Circle::PERIOD),
+        error: [Interval::symmetric(TUBE); 3],
+        velocity_error: [Interval::symmetric(TUBE_RATE); 3],
+        c: [SLOPE; 3],
+        surface: Surface::Integral,
+        seed: *q0,
+        unmodelled: None,
+    };
+    let settings = Certification {
+        gap: GAP,
+        absolute: ABSOLUTE,
+        budget: BUDGET,
+        ..Certification::default()
+    };
+    certify_tube(&nominal, &parameters, &tube, &settings)
+}
+
+/// The largest tracking errors |e_i| and |e'_i| of a run, for the tube check.
+fn largest_errors(run: &Run<6, 3>) -> (f64, f64) {
+    let arm = Arm6::default();
+    run.samples.iter().fold((0.0, 0.0), |(e, e_dot), s| {
+        let (x2, x2_dot) = arm.chart(&s.q, &s.qd);
+        let reference = Circle.sample(s.t);
+        (
+            e.max((x2 - reference.position).amax()),
+            e_dot.max((x2_dot - reference.velocity).amax()),
+        )
+    })
+}
+
+/// One controller, with the nominal arm as its model, on the heavier true arm, at 1 kHz;
+/// T-VSC with the switching bound `w_hat`.
 fn run(
     controller: Controller,
+    w_hat: &Vector3<f64>,
     q0: &Vector6<f64>,
     qd0: &Vector6<f64>,
 ) -> Result<Run<6, 3>, InvalidRun> {
@@ -176,12 +259,8 @@ fn run(
             let law = TVscLaw {
                 plant: Arm6::default(),
                 gains: TVscGains {
-                    c: Vector3::repeat(SLOPE),
-                    epsilon1: 0.002,
-                    epsilon2: 1.0,
-                    w_hat: Vector3::from(W_HAT),
-                    g_f,
-                    surface: Surface::Integral,
+                    w_hat: *w_hat,
+                    ..tvsc_gains()
                 },
                 trajectory: Circle,
                 force_filter: ForceFilter::Deadbeat,
@@ -270,7 +349,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         "max|u| (N m)",
         "diverged",
     ]);
-    let [ctc, vsc] = Controller::BOTH.map(|c| run(c, &q0, &qd0));
+    let started = Instant::now();
+    let certified = certify(&q0)?;
+    let gains = tvsc_gains().with_certified(&certified, MARGIN)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let [ctc, vsc] = Controller::BOTH.map(|c| run(c, &gains.w_hat, &q0, &qd0));
     let (ctc, vsc) = (ctc?, vsc?);
     for (controller, run) in Controller::BOTH.into_iter().zip([&ctc, &vsc]) {
         table.push(row(controller, run));
@@ -282,13 +365,50 @@ fn main() -> Result<(), Box<dyn Error>> {
         "6-joint arm (tests/urdf/arm6.urdf), tool flat on the table z = 0.3 m pressing \
          with λ₁ = {} N, tracing a circle of radius {} m about ({}, {}) in {} s; every \
          link {}% heavier than the model; {RATE} Hz sampled loop, deadbeat force filter; \
-         C = {SLOPE}, G_f = {FORCE_GAIN}, Ŵ = {W_HAT:?}\n",
+         C = {SLOPE}, G_f = {FORCE_GAIN}\n",
         Circle::FORCE[0],
         Circle::RADIUS,
         Circle::CENTER[0],
         Circle::CENTER[1],
         Circle::PERIOD,
         ((MASS_ERROR - 1.0) * 100.0).round(),
+    );
+    println!(
+        "Ŵ = {MARGIN} × the certified bound on |W_eff| (eq. 46) over the masses, the whole \
+         circle and the tube |e| ≤ {TUBE}, |e'| ≤ {TUBE_RATE} about it ({} boxes, \
+         {seconds:.1} s{}):",
+        certified.boxes,
+        if certified.budget_exhausted {
+            ", budget reached"
+        } else {
+            ""
+        },
+    );
+    for (name, (w, w_hat)) in ["tool x", "tool y", "heading"]
+        .iter()
+        .zip(certified.effective.iter().zip(&gains.w_hat))
+    {
+        let gap = if w.upper <= ABSOLUTE {
+            format!("at most {ABSOLUTE}")
+        } else {
+            format!("gap {:.0} %", 100.0 * w.gap())
+        };
+        println!(
+            "  {name:8} lower {} upper {:.4} ({gap})  Ŵ = {w_hat:.4}",
+            sci(w.lower),
+            w.upper,
+        );
+    }
+    let (e, e_dot) = largest_errors(&vsc);
+    println!(
+        "T-VSC's run: max |e| = {}, max |e'| = {}: {} the tube\n",
+        sci(e),
+        sci(e_dot),
+        if e <= TUBE && e_dot <= TUBE_RATE {
+            "inside"
+        } else {
+            "OUTSIDE"
+        },
     );
     print!("{table}");
     println!("\nCSVs and figures in {}", dir.display());

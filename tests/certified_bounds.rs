@@ -1,4 +1,5 @@
-//! Certified switching bounds (`vsc::bounds::certify_transformed`, `certify_sliding`)
+//! Certified switching bounds (`vsc::bounds::certify_transformed`, `certify_sliding`,
+//! `certify_tube`)
 //! held against what they must dominate: the paper's closed-form suprema, dense grids
 //! evaluated here independently, and the sampling search's lower bounds on random
 //! boxes.
@@ -9,13 +10,15 @@ mod common;
 use common::plants::{PaperPlant, PlanarArm3, WallArm};
 use proptest::prelude::*;
 use vsc::bounds::{
-    Certification, CertifiedTransformed, Interval, ManifoldBox, SlidingBox, TransformedBox,
-    certify_nonsingular_on_manifold, certify_sliding, certify_transformed, manifold_point,
-    nonsingular_bounds_on_manifold, transformed_bounds,
+    Certification, CertifiedTransformed, Interval, ManifoldBox, SlidingBox, TrajectoryTube,
+    TransformedBox, certify_nonsingular_on_manifold, certify_sliding, certify_transformed,
+    certify_tube, manifold_point, nonsingular_bounds_on_manifold, transformed_bounds,
 };
 use vsc::nalgebra::{SVector, Vector1, Vector2, Vector3};
 use vsc::setup::ParameterBox;
-use vsc::{NsVscGains, Parameters, Surface, TVscGains, TransformedPlant};
+use vsc::{
+    NsVscGains, Parameters, Real, ReferenceSample, Surface, TVscGains, Trajectory, TransformedPlant,
+};
 
 /// The paper's box: |x2|, |x2'|, |x2''| ≤ 1.
 fn paper_box() -> TransformedBox<2, 1> {
@@ -455,4 +458,122 @@ fn a_hidden_zero_pivot_leaves_the_interval_transform_thin() {
             assert!(t.hi - t.lo < 1e-6, "T's entry {e} enclosed only by {t:?}");
         }
     }
+}
+
+/// `x2d = 0.8 sin t`, pressing with 3 N: a reference whose position, rate and
+/// acceleration are never at their extremes together.
+struct Wave;
+
+impl<R: Real> Trajectory<R, 1, 1> for Wave {
+    fn sample(&self, t: R) -> ReferenceSample<R, 1, 1> {
+        let amplitude = R::from_f64(0.8);
+        ReferenceSample {
+            position: Vector1::new(amplitude * t.sin()),
+            velocity: Vector1::new(amplitude * t.cos()),
+            acceleration: Vector1::new(-(amplitude * t.sin())),
+            force: Vector1::new(R::from_f64(3.0)),
+        }
+    }
+}
+
+/// The tube about [`Wave`] over one period dominates a dense grid of its own states
+/// (the closed form of `W_eff` at `x2 = x2d(t) + e`, `x2' = x2d'(t) + e'`,
+/// `v = x2d''(t) − C e'`), within 1 %, and lies below what the box of the same reference
+/// extremes already reaches: the box pairs every position with every rate and
+/// acceleration, the tube only those of one instant.
+#[test]
+fn a_tube_holds_only_the_states_its_trajectory_passes_near() {
+    let (error, velocity_error, c) = (Interval::symmetric(0.05), Interval::symmetric(0.1), 5.0);
+    let tube = TrajectoryTube {
+        trajectory: Wave,
+        time: Interval::new(0.0, 2.0 * std::f64::consts::PI),
+        error: [error],
+        velocity_error: [velocity_error],
+        c: [c],
+        surface: Surface::Proportional,
+        seed: Vector2::zeros(),
+        unmodelled: None,
+    };
+    let amplitude = Interval::symmetric(0.8);
+    let sliding = SlidingBox {
+        reference: [amplitude],
+        reference_velocity: [amplitude],
+        reference_acceleration: [amplitude],
+        error: [error],
+        velocity_error: [velocity_error],
+        c: [c],
+        surface: Surface::Proportional,
+        seed: Vector2::zeros(),
+        unmodelled: None,
+    };
+    let settings = Certification::default();
+    let plant = PaperPlant::default();
+    let in_tube = certify_tube(&plant, &PAPER_PARAMETERS, &tube, &settings).expect("valid");
+    let in_box = certify_sliding(&plant, &PAPER_PARAMETERS, &sliding, &settings).expect("valid");
+    let (tube_w, box_w) = (in_tube.effective[0], in_box.effective[0]);
+    assert!(tube_w.settled && tube_w.gap() <= 0.01, "{tube_w:?}");
+    let mut largest: f64 = 0.0;
+    for k in 0..2001 {
+        let reference = Wave.sample(grid(tube.time, k, 2001));
+        for i in 0..9 {
+            let e = grid(error, i, 9);
+            for j in 0..9 {
+                let e_dot = grid(velocity_error, j, 9);
+                let x = reference.position[0] + e;
+                let w = reference.velocity[0] + e_dot;
+                let v = reference.acceleration[0] - c * e_dot;
+                for corner in 0..8 {
+                    let theta = [0, 1, 2].map(|b| {
+                        let p = PAPER_PARAMETERS[b];
+                        if corner & (1 << b) == 0 { p.lo } else { p.hi }
+                    });
+                    largest = largest.max(paper_w_effective(theta, x, w, v).abs());
+                }
+            }
+        }
+    }
+    assert!(largest <= tube_w.upper, "grid {largest} above {tube_w:?}");
+    let at = &tube_w.at;
+    let exact = paper_w_effective(at.parameters, at.x2[0], at.x2_dot[0], at.x2_ddot[0]);
+    assert!(
+        (exact.abs() - tube_w.lower).abs() < 1e-12,
+        "{exact} at {tube_w:?}"
+    );
+    assert!(tube_w.upper < box_w.lower, "tube {tube_w:?}, box {box_w:?}");
+}
+
+/// With the true parameters at the nominal ones, `W` is zero everywhere: the bounds
+/// cancel `M̄ − M̄⁰` and `F̄ − F̄⁰` (from the parameter slopes about the nominal point)
+/// and certify 0 on the boxes the manifold can be enclosed on, where the natural
+/// interval extension of the difference is never 0.
+#[test]
+fn no_parameter_error_certifies_a_zero_w() {
+    fn zero_on<Pl, const N: usize, const M: usize, const K: usize>(
+        plant: &Pl,
+        motion: &TransformedBox<N, 1>,
+        parameters: &[Interval; K],
+    ) where
+        Pl: TransformedPlant<f64, N, M, 1> + Parameters<f64, K> + vsc::OverScalar,
+        Pl::Over<Interval>: TransformedPlant<Interval, N, M, 1> + Parameters<Interval, K>,
+        Pl::Over<vsc::bounds::Dual<Interval>>: TransformedPlant<vsc::bounds::Dual<Interval>, N, M, 1>
+            + Parameters<vsc::bounds::Dual<Interval>, K>,
+        Pl::Over<vsc::bounds::Dual<vsc::bounds::Dual<Interval>>>: TransformedPlant<vsc::bounds::Dual<vsc::bounds::Dual<Interval>>, N, M, 1>
+            + Parameters<vsc::bounds::Dual<vsc::bounds::Dual<Interval>>, K>,
+    {
+        let settings = Certification {
+            budget: 200,
+            ..Certification::default()
+        };
+        let bounds = certify_transformed(plant, parameters, motion, &settings).expect("valid");
+        for w in bounds.least_squares.iter().chain(&bounds.effective) {
+            assert_eq!((w.lower, w.upper), (0.0, 0.0), "{w:?}");
+        }
+        assert!(!bounds.budget_exhausted);
+    }
+    let (_, wall_motion) = wall_arm_box();
+    let wall = WallArm::default();
+    zero_on(&wall, &wall_motion, &wall.parameters().map(Interval::point));
+    let (_, arm3_motion) = planar_arm3_box();
+    let arm3 = PlanarArm3::default();
+    zero_on(&arm3, &arm3_motion, &arm3.parameters().map(Interval::point));
 }

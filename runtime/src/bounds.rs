@@ -1,7 +1,7 @@
 //! Switching bounds from boxes: `Ŵ` of Theorem 2 / Corollary 3 (eq. 38-39, 50-51) and
 //! `M̂`, `N̂`, `Ĥ` of Theorem 1 (eq. 21), by dense sampling plus local refinement; and
 //! certified upper bounds on `W` by interval arithmetic and branch and bound
-//! ([`certify_transformed`], [`certify_sliding`]; `docs/MATH.md`, "Certified switching
+//! ([`certify_transformed`], [`certify_sliding`], [`certify_tube`]; `docs/MATH.md`, "Certified switching
 //! bounds").
 //!
 //! The variable structure laws need bounds on what the nominal model gets wrong, over
@@ -193,8 +193,8 @@ use nalgebra::{SMatrix, SVector};
 use crate::dense::solve;
 use crate::{NsVscGains, Parameters, Plant, Real, TransformedPlant};
 pub use certified::{
-    Certification, Certified, CertifiedTransformed, SlidingBox, certify_sliding,
-    certify_transformed,
+    Certification, Certified, CertifiedTransformed, SlidingBox, TrajectoryTube, certify_sliding,
+    certify_transformed, certify_tube,
 };
 pub use certified_nonsingular::{CertifiedNonsingular, certify_nonsingular_on_manifold};
 pub use dual::Dual;

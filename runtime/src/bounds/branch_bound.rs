@@ -88,6 +88,9 @@ struct Search<'a, D> {
     root: Vec<Interval>,
     /// The dimensions to split first where a box cannot be bounded.
     critical: &'a [usize],
+    /// The outputs whose gaps the search pursues; the others are bounded on the same
+    /// boxes, as tightly as those boxes give.
+    pursued: &'a [bool],
     best: Vec<Best<D>>,
     /// The largest upper bound of each output over the boxes no longer in the queue.
     retired: Vec<f64>,
@@ -101,12 +104,13 @@ impl<D> Search<'_, D> {
         (self.best[c].value * (1.0 + self.stopping.gap)).max(self.stopping.absolute)
     }
 
-    /// The largest relative excess of a box's upper bounds over their targets; `≤ 0`
-    /// when the box settles every output.
+    /// The largest relative excess of a box's upper bounds over their targets, among
+    /// the pursued outputs; `≤ 0` when the box settles every one of them.
     fn excess(&self, upper: &[f64]) -> f64 {
         upper
             .iter()
             .enumerate()
+            .filter(|(c, _)| self.pursued[*c])
             .map(|(c, &u)| {
                 let target = self.target(c);
                 (u - target) / target
@@ -170,10 +174,10 @@ impl<D> Search<'_, D> {
 /// its `critical` dimensions are split first (those an enclosure's success depends on,
 /// such as the free coordinates that fix the manifold point).
 ///
-/// Best first: the box whose upper bounds exceed the current lower bounds the most
-/// (relatively) is split at the midpoint of its relatively widest dimension, each half
-/// enclosed and sampled at its midpoint. A box that settles every output (its upper
-/// bounds within the gap of the lower bounds) leaves the queue, its bounds kept. The
+/// Best first: the box whose `pursued` outputs' upper bounds exceed the current lower
+/// bounds the most (relatively) is split at the midpoint of its relatively widest dimension, each half
+/// enclosed and sampled at its midpoint. A box that settles every pursued output (its
+/// upper bounds within the gap of the lower bounds) leaves the queue, its bounds kept. The
 /// upper bound of an output is the largest over the queue and the boxes that left it:
 /// together they cover the root box.
 pub(super) fn maximize<D: Clone>(
@@ -181,6 +185,7 @@ pub(super) fn maximize<D: Clone>(
     seed: Vec<Best<D>>,
     stopping: &Stopping,
     critical: &[usize],
+    pursued: &[bool],
     mut evaluate: impl FnMut(&[Interval]) -> Evaluation<D>,
 ) -> Outcome<D> {
     let outputs = seed.len();
@@ -188,31 +193,42 @@ pub(super) fn maximize<D: Clone>(
         stopping,
         root: root.clone(),
         critical,
+        pursued,
         best: seed,
         retired: vec![f64::NEG_INFINITY; outputs],
         boxes: 0,
         unbounded: None,
     };
     let mut queue = BinaryHeap::new();
-    let mut enqueue =
-        |search: &mut Search<'_, D>, queue: &mut BinaryHeap<Pending>, intervals: Vec<Interval>| {
-            let Evaluation {
-                upper,
-                found,
-                split,
-            } = evaluate(&intervals);
-            search.boxes += 1;
-            if let Some(found) = found {
-                search.offer(found);
+    // A half lies in its parent, so the parent's upper bounds hold on it too: where the
+    // half's own enclosure is wider (or fails, as Krawczyk's test can on a sub-box),
+    // the parent's are kept.
+    let mut enqueue = |search: &mut Search<'_, D>,
+                       queue: &mut BinaryHeap<Pending>,
+                       intervals: Vec<Interval>,
+                       parent: Option<&[f64]>| {
+        let Evaluation {
+            mut upper,
+            found,
+            split,
+        } = evaluate(&intervals);
+        if let Some(parent) = parent {
+            for (u, p) in upper.iter_mut().zip(parent) {
+                *u = u.min(*p);
             }
-            queue.push(Pending {
-                excess: search.excess(&upper),
-                intervals,
-                upper,
-                split,
-            });
-        };
-    enqueue(&mut search, &mut queue, root);
+        }
+        search.boxes += 1;
+        if let Some(found) = found {
+            search.offer(found);
+        }
+        queue.push(Pending {
+            excess: search.excess(&upper),
+            intervals,
+            upper,
+            split,
+        });
+    };
+    enqueue(&mut search, &mut queue, root, None);
     let mut budget_exhausted = false;
     while let Some(mut pending) = queue.pop() {
         // Keys go stale as the lower bounds rise; re-key before deciding.
@@ -248,7 +264,7 @@ pub(super) fn maximize<D: Clone>(
         for half in [left, right] {
             let mut intervals = pending.intervals.clone();
             intervals[dimension] = half;
-            enqueue(&mut search, &mut queue, intervals);
+            enqueue(&mut search, &mut queue, intervals, Some(&pending.upper));
         }
     }
     for pending in &queue {

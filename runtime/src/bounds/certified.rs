@@ -15,7 +15,7 @@ use super::{
     BoundsError, Sampling, TransformedBox, TransformedSample, check_box, check_parameters,
     check_unmodelled, lift, search, stack, tracker, transformed_values,
 };
-use crate::{OverScalar, Parameters, Real, Surface, TVscGains, TransformedPlant};
+use crate::{OverScalar, Parameters, Real, Surface, TVscGains, Trajectory, TransformedPlant};
 
 /// The settings of the certified bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -119,7 +119,9 @@ pub struct CertifiedTransformed<const N: usize, const P: usize, const K: usize> 
     pub effective: [Certified<TransformedSample<N, P, K>>; P],
     /// The number of boxes whose enclosures were computed, the whole box included.
     pub boxes: usize,
-    /// Whether [`Certification::budget`] ran out before every gap was reached.
+    /// Whether [`Certification::budget`] ran out before every gap pursued was reached
+    /// (every one for [`certify_transformed`], those of `W_eff` for [`certify_sliding`]
+    /// and [`certify_tube`]).
     pub budget_exhausted: bool,
     /// A smallest box on which some `W` could not be bounded (the manifold point could
     /// not be enclosed, or `T`, `M̄`, `E2 M̄⁰ E2ᵀ` is singular there), in the search's
@@ -196,23 +198,84 @@ pub struct SlidingBox<const N: usize, const P: usize> {
     pub unmodelled: Option<[f64; N]>,
 }
 
-/// A box of motions as search coordinates, and the state `(x2, x2', x2'')` at a point
-/// of them.
+/// A box of motions as search coordinates.
 trait Motion<const N: usize, const P: usize> {
     /// The coordinates' intervals, in order.
     fn boxes(&self) -> Vec<Interval>;
     /// The coordinates `x2` depends on, which fix the manifold point.
     fn positions(&self) -> Vec<usize>;
-    /// `(x2, x2', x2'')` at `coordinates` (points or intervals).
-    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3];
     fn seed(&self) -> &SVector<f64, N>;
     fn unmodelled(&self) -> Option<[f64; N]>;
     fn check(&self) -> Result<(), BoundsError>;
 }
 
+/// The state `(x2, x2', x2'')` at a point of a [`Motion`]'s coordinates, over points
+/// (`f64`), intervals or dual intervals.
+trait MotionAt<R, const N: usize, const P: usize>: Motion<N, P> {
+    fn state(&self, coordinates: &[R]) -> [SVector<R, P>; 3];
+}
+
+/// A motion that can be evaluated over everything the certification evaluates it on.
+trait Certifiable<const N: usize, const P: usize>:
+    MotionAt<f64, N, P> + MotionAt<Interval, N, P> + MotionAt<Dual<Interval>, N, P>
+{
+}
+
+impl<Mo, const N: usize, const P: usize> Certifiable<N, P> for Mo where
+    Mo: MotionAt<f64, N, P> + MotionAt<Interval, N, P> + MotionAt<Dual<Interval>, N, P>
+{
+}
+
+/// `(x2, x2', v)` from the reference `(x2d, x2d', x2d'')` and the errors `e`, `e'`:
+/// `x2 = x2d + e`, `x2' = x2d' + e'`, `v = x2d'' − k_v ∘ e' − k_p ∘ e` (the equivalent
+/// control of the sliding surface whose feedback gains are `(k_v, k_p)`).
+fn about_reference<R: Real, const P: usize>(
+    [reference, reference_velocity, reference_acceleration]: [SVector<R, P>; 3],
+    error: &SVector<R, P>,
+    velocity_error: &SVector<R, P>,
+    (k_v, k_p): ([f64; P], [f64; P]),
+) -> [SVector<R, P>; 3] {
+    [
+        SVector::from_fn(|i, _| reference[i] + error[i]),
+        SVector::from_fn(|i, _| reference_velocity[i] + velocity_error[i]),
+        SVector::from_fn(|i, _| {
+            reference_acceleration[i]
+                - R::from_f64(k_v[i]) * velocity_error[i]
+                - R::from_f64(k_p[i]) * error[i]
+        }),
+    ]
+}
+
+/// The gains of `v = x2d'' − k_v ∘ e' − k_p ∘ e`: `(C, 0)` for the proportional surface,
+/// `(2C, C²)` for the integral one.
+fn feedback<const P: usize>(surface: Surface, c: [f64; P]) -> ([f64; P], [f64; P]) {
+    match surface {
+        Surface::Proportional => (c, [0.0; P]),
+        Surface::Integral => (c.map(|c| 2.0 * c), c.map(|c| c * c)),
+    }
+}
+
+/// An error unless every slope `c_i` is positive and finite.
+fn check_slopes(c: &[f64]) -> Result<(), BoundsError> {
+    match c.iter().position(|c| !(c.is_finite() && *c > 0.0)) {
+        Some(index) => Err(BoundsError::Interval {
+            what: "c",
+            index,
+            interval: Interval::point(c[index]),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// `coordinates[offset..offset + P]`.
 fn part<R: Real, const P: usize>(coordinates: &[R], offset: usize) -> SVector<R, P> {
     SVector::from_fn(|i, _| coordinates[offset + i])
+}
+
+impl<R: Real, const N: usize, const P: usize> MotionAt<R, N, P> for TransformedBox<N, P> {
+    fn state(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
+        [0, P, 2 * P].map(|offset| part(coordinates, offset))
+    }
 }
 
 impl<const N: usize, const P: usize> Motion<N, P> for TransformedBox<N, P> {
@@ -222,10 +285,6 @@ impl<const N: usize, const P: usize> Motion<N, P> for TransformedBox<N, P> {
 
     fn positions(&self) -> Vec<usize> {
         (0..P).collect()
-    }
-
-    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
-        [0, P, 2 * P].map(|offset| part(coordinates, offset))
     }
 
     fn seed(&self) -> &SVector<f64, N> {
@@ -243,13 +302,21 @@ impl<const N: usize, const P: usize> Motion<N, P> for TransformedBox<N, P> {
     }
 }
 
-impl<const N: usize, const P: usize> SlidingBox<N, P> {
-    /// The gains of `v = x2d'' − k_v ∘ e' − k_p ∘ e`: `(C, 0)` or `(2C, C²)`.
-    fn feedback(&self) -> ([f64; P], [f64; P]) {
-        match self.surface {
-            Surface::Proportional => (self.c, [0.0; P]),
-            Surface::Integral => (self.c.map(|c| 2.0 * c), self.c.map(|c| c * c)),
-        }
+impl<R: Real, const N: usize, const P: usize> MotionAt<R, N, P> for SlidingBox<N, P> {
+    fn state(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
+        let [
+            reference,
+            error,
+            reference_velocity,
+            velocity_error,
+            reference_acceleration,
+        ] = [0, P, 2 * P, 3 * P, 4 * P].map(|offset| part::<R, P>(coordinates, offset));
+        about_reference(
+            [reference, reference_velocity, reference_acceleration],
+            &error,
+            &velocity_error,
+            feedback(self.surface, self.c),
+        )
     }
 }
 
@@ -269,26 +336,6 @@ impl<const N: usize, const P: usize> Motion<N, P> for SlidingBox<N, P> {
         (0..2 * P).collect()
     }
 
-    fn state<R: Real>(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
-        let [
-            reference,
-            error,
-            reference_velocity,
-            velocity_error,
-            reference_acceleration,
-        ] = [0, P, 2 * P, 3 * P, 4 * P].map(|offset| part::<R, P>(coordinates, offset));
-        let (k_v, k_p) = self.feedback();
-        [
-            SVector::from_fn(|i, _| reference[i] + error[i]),
-            SVector::from_fn(|i, _| reference_velocity[i] + velocity_error[i]),
-            SVector::from_fn(|i, _| {
-                reference_acceleration[i]
-                    - R::from_f64(k_v[i]) * velocity_error[i]
-                    - R::from_f64(k_p[i]) * error[i]
-            }),
-        ]
-    }
-
     fn seed(&self) -> &SVector<f64, N> {
         &self.seed
     }
@@ -303,14 +350,88 @@ impl<const N: usize, const P: usize> Motion<N, P> for SlidingBox<N, P> {
         check_box("reference_acceleration", &self.reference_acceleration)?;
         check_box("error", &self.error)?;
         check_box("velocity_error", &self.velocity_error)?;
-        match self.c.iter().position(|c| !(c.is_finite() && *c > 0.0)) {
-            Some(index) => Err(BoundsError::Interval {
-                what: "c",
-                index,
-                interval: Interval::point(self.c[index]),
-            }),
-            None => Ok(()),
-        }
+        check_slopes(&self.c)
+    }
+}
+
+/// The box of motions for [`certify_tube`]: a tube about a reference trajectory, the
+/// states `x2 = x2d(t) + e`, `x2' = x2d'(t) + e'` for `t` in a time span and the errors
+/// in boxes, with `x2'' = v = x2d''(t) − C e'` (eq. 64) or `x2d''(t) − 2C e' − C² e`
+/// (eq. 43), the equivalent control, as in [`SlidingBox`].
+///
+/// Where [`SlidingBox`] takes the reference, its rate and its acceleration from three
+/// independent boxes, this takes all three from the trajectory at the same instant, so
+/// the box holds only states the reference really passes near. For a curved path the
+/// difference is large: a box about a circle holds every combination of a point of the
+/// circle's bounding box with every direction of travel. The trajectory is evaluated
+/// over intervals and dual intervals of time ([`Trajectory`] for [`Interval`] and
+/// [`Dual`]`<Interval>`), so it must be written for any [`Real`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectoryTube<Tr, const N: usize, const P: usize, const F: usize> {
+    /// The reference, `x2d(t)` and its rate and acceleration.
+    pub trajectory: Tr,
+    /// The span of time, in the trajectory's own time.
+    pub time: Interval,
+    /// The position error `e = x2 − x2d(t)`.
+    pub error: [Interval; P],
+    /// The velocity error `e' = x2' − x2d'(t)`.
+    pub velocity_error: [Interval; P],
+    /// The surface slopes `C = diag(c_i)`, as in [`TVscGains::c`].
+    pub c: [f64; P],
+    /// The sliding surface, as in [`TVscGains::surface`].
+    pub surface: Surface,
+    /// A joint position near the branch of the manifold meant, where Newton's method
+    /// starts.
+    pub seed: SVector<f64, N>,
+    /// Corollary 3: bounds `f_i ≥ 0` with `|F_eq,i| ≤ f_i`, or `None`.
+    pub unmodelled: Option<[f64; N]>,
+}
+
+impl<R, Tr, const N: usize, const P: usize, const F: usize> MotionAt<R, N, P>
+    for TrajectoryTube<Tr, N, P, F>
+where
+    R: Real,
+    Tr: Trajectory<R, P, F>,
+{
+    fn state(&self, coordinates: &[R]) -> [SVector<R, P>; 3] {
+        let reference = self.trajectory.sample(coordinates[0]);
+        about_reference(
+            [
+                reference.position,
+                reference.velocity,
+                reference.acceleration,
+            ],
+            &part(coordinates, 1),
+            &part(coordinates, 1 + P),
+            feedback(self.surface, self.c),
+        )
+    }
+}
+
+impl<Tr, const N: usize, const P: usize, const F: usize> Motion<N, P>
+    for TrajectoryTube<Tr, N, P, F>
+{
+    fn boxes(&self) -> Vec<Interval> {
+        [&[self.time][..], &self.error, &self.velocity_error].concat()
+    }
+
+    fn positions(&self) -> Vec<usize> {
+        (0..=P).collect()
+    }
+
+    fn seed(&self) -> &SVector<f64, N> {
+        &self.seed
+    }
+
+    fn unmodelled(&self) -> Option<[f64; N]> {
+        self.unmodelled
+    }
+
+    fn check(&self) -> Result<(), BoundsError> {
+        check_box("time", &[self.time])?;
+        check_box("error", &self.error)?;
+        check_box("velocity_error", &self.velocity_error)?;
+        check_slopes(&self.c)
     }
 }
 
@@ -421,11 +542,10 @@ where
     });
     // A = M̄⁰ E2ᵀ: the last n − m columns of M̄⁰.
     let a = SMatrix::<R, N, P>::from_fn(|i, j| inertia0[(i, M + j)]);
-    let a_t = a.transpose();
     let e2 = SMatrix::<R, P, N>::from_fn(|i, j| R::from_f64(if j == M + i { 1.0 } else { 0.0 }));
     Some(Parts {
         solutions: [
-            R::solve(&product(&a_t, &a), &a_t),
+            R::least_squares(&a),
             R::solve(&SMatrix::<R, P, P>::from_fn(|i, j| a[(M + i, j)]), &e2),
         ],
         residual,
@@ -479,6 +599,38 @@ where
 
 /// `(k, ∂W₀/∂z_k)` over a box for each non-degenerate dimension `k`.
 type Slopes<const P: usize> = Vec<(usize, SVector<Interval, P>)>;
+
+/// `W₀` over a box from its slopes in the parameters alone: `Σ_k ∂W₀/∂θ_k(Z) (Θ_k − θ⁰_k)`.
+///
+/// `W₀` vanishes at the nominal parameters `θ⁰` whatever the state, since the true plant
+/// is then the nominal one; so by the mean-value theorem along the segment from `θ⁰` to
+/// `θ` at each state of the box, this holds `W₀` wherever `θ⁰` lies in the box's
+/// parameters (the segment is then in the box, where the slopes are enclosed). Unlike
+/// the natural extension, it cancels `M̄ − M̄⁰` and `F̄ − F̄⁰`: it is exactly 0 with no
+/// parameter error, and its overestimation scales with the parameter error times the
+/// state box's width. `None` where `θ⁰` is outside the box's parameters, or a parameter
+/// other than `θ⁰` has no slope.
+fn about_nominal<const P: usize, const K: usize>(
+    slopes: &Slopes<P>,
+    coordinates: &[Interval],
+    nominal: &[f64; K],
+) -> Option<SVector<Interval, P>> {
+    let mut sum = SVector::<Interval, P>::repeat(Interval::point(0.0));
+    for (k, (theta, theta0)) in coordinates.iter().zip(nominal).enumerate() {
+        if theta.lo == *theta0 && theta.hi == *theta0 {
+            continue;
+        }
+        if !theta.contains(*theta0) {
+            return None;
+        }
+        let (_, slope) = slopes.iter().find(|(d, _)| *d == k)?;
+        let offset = *theta - Interval::point(*theta0);
+        for i in 0..P {
+            sum[i] = sum[i] + slope[i] * offset;
+        }
+    }
+    Some(sum)
+}
 
 /// A tighter enclosure of one output over a box from its natural enclosure `natural`,
 /// its value `centre` at the box's midpoint `m` and its derivatives' enclosures
@@ -567,6 +719,7 @@ fn enclose_w<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: us
     unmodelled: &SVector<f64, N>,
     approximation: &SVector<f64, N>,
     preconditioner: &SMatrix<f64, N, N>,
+    pursue_least_squares: bool,
 ) -> (Vec<f64>, Option<usize>)
 where
     Pl: Parameters<f64, K> + OverScalar,
@@ -575,13 +728,13 @@ where
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
     Pl::Over<Dual<Dual<Interval>>>:
         TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
-    Mo: Motion<N, P>,
+    Mo: Certifiable<N, P>,
 {
     let unbounded = vec![f64::INFINITY; 2 * P];
     let nominal_values = nominal.parameters();
     let at = |z: &[Interval], within: Option<&SVector<Interval, N>>| {
         let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
-        let [x2, x2_dot, x2_ddot] = motion.state::<Interval>(&z[K..]);
+        let [x2, x2_dot, x2_ddot] = MotionAt::<Interval, N, P>::state(motion, &z[K..]);
         let q = manifold_enclosure(&plant, &x2.into(), approximation, preconditioner)?;
         // A sub-box's point must be the one the box's enclosure holds (unique there).
         if within.is_some_and(|box_q| (0..N).any(|i| !q[i].is_subset_of(&box_q[i]))) {
@@ -606,7 +759,10 @@ where
         Some((q, parts))
     };
     let Some((q, natural)) = at(coordinates, None) else {
-        return (unbounded, None);
+        return (
+            unbounded,
+            widest_position::<Mo, N, P, K>(motion, coordinates),
+        );
     };
     // The largest smear |∂W₀,i/∂z_k| · width_k over the outputs, and its dimension.
     let mut smear: Option<(usize, f64)> = None;
@@ -634,7 +790,8 @@ where
             let z_dual: Vec<Dual<Interval>> = (0..coordinates.len()).map(seeded).collect();
             let plant =
                 <Pl::Over<Dual<Interval>>>::with_parameters(core::array::from_fn(|j| z_dual[j]));
-            let [x2, x2_dot, x2_ddot] = motion.state::<Dual<Interval>>(&z_dual[K..]);
+            let [x2, x2_dot, x2_ddot] =
+                MotionAt::<Dual<Interval>, N, P>::state(motion, &z_dual[K..]);
             let q_dual = moving_manifold_point(&plant, &q, &x2, &t);
             let lifted =
                 <Pl::Over<Dual<Dual<Interval>>>>::with_parameters(core::array::from_fn(|j| {
@@ -664,16 +821,18 @@ where
             else {
                 continue;
             };
+            let about_nominal = about_nominal(slopes, coordinates, &nominal_values);
             for i in 0..P {
+                let natural = about_nominal.map_or(w[i], |centred| w[i].intersect(&centred[i]));
                 let (enclosure, output_smear) = tighten(
-                    w[i],
+                    natural,
                     centre[i],
                     slopes.iter().map(|(k, d)| (*k, d[i])),
                     coordinates,
                     |face| at(face, Some(&q)).and_then(|(_, parts)| w0(&parts)[kind].map(|v| v[i])),
                 );
                 w[i] = enclosure;
-                if let Some((k, s)) = output_smear
+                if let Some((k, s)) = output_smear.filter(|_| kind == 1 || pursue_least_squares)
                     && smear.is_none_or(|(_, best)| s > best)
                 {
                     smear = Some((k, s));
@@ -695,12 +854,48 @@ where
             }
         }
     }
-    // Where a bound is infinite, its smear says nothing: the branch and bound splits
-    // the free coordinates first.
-    let split = smear
-        .filter(|_| upper.iter().all(|u| u.is_finite()))
-        .map(|(k, _)| k);
+    // Where a bound is infinite, its smear says nothing: split where x2 is widest.
+    let split = if upper.iter().all(|u| u.is_finite()) {
+        smear.map(|(k, _)| k)
+    } else {
+        widest_position::<Mo, N, P, K>(motion, coordinates)
+    };
     (upper, split)
+}
+
+/// The coordinate of a box that spreads `x2` the most, among those `x2` depends on
+/// ([`Motion::positions`]): the one whose interval, with the others at their midpoints,
+/// gives the widest box of `x2` (the sum of its widths). Where a box cannot be bounded
+/// (the manifold point or a solve fails), that is the one to split: for a tube about a
+/// trajectory, time, which moves `x2` along the whole path, rather than a tracking
+/// error of a few millimetres.
+fn widest_position<Mo, const N: usize, const P: usize, const K: usize>(
+    motion: &Mo,
+    coordinates: &[Interval],
+) -> Option<usize>
+where
+    Mo: MotionAt<Interval, N, P>,
+{
+    let motion_coordinates = &coordinates[K..];
+    let midpoints: Vec<Interval> = motion_coordinates
+        .iter()
+        .map(|z| Interval::point(z.midpoint()))
+        .collect();
+    motion
+        .positions()
+        .into_iter()
+        .map(|d| {
+            let mut varied = midpoints.clone();
+            varied[d] = motion_coordinates[d];
+            let [x2, _, _] = motion.state(&varied);
+            (K + d, x2.iter().map(Interval::width).sum::<f64>())
+        })
+        .filter(|(_, spread)| *spread > 0.0)
+        .fold(None, |best: Option<(usize, f64)>, (d, spread)| match best {
+            Some((_, b)) if b >= spread => best,
+            _ => Some((d, spread)),
+        })
+        .map(|(d, _)| d)
 }
 
 /// One box of a branch and bound on the manifold: the outputs sampled at its midpoint
@@ -734,12 +929,14 @@ where
     }
 }
 
-/// The certified bounds of `W` over `parameters × motion`.
+/// The certified bounds of `W` over `parameters × motion`; the gap of `W_ls` is pursued
+/// only with `pursue_least_squares` (its bounds hold either way).
 fn certify<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: usize>(
     nominal: &Pl,
     parameters: &[Interval; K],
     motion: &Mo,
     certification: &Certification,
+    pursue_least_squares: bool,
 ) -> Result<CertifiedTransformed<N, P, K>, BoundsError>
 where
     Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K> + OverScalar,
@@ -748,7 +945,7 @@ where
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
     Pl::Over<Dual<Dual<Interval>>>:
         TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
-    Mo: Motion<N, P>,
+    Mo: Certifiable<N, P>,
 {
     let () = <Pl as TransformedPlant<f64, N, M, P>>::SIZES_AGREE;
     check_parameters(nominal, parameters)?;
@@ -761,7 +958,7 @@ where
     let mut tracker = tracker(nominal, motion.seed())?;
     let mut values = |point: &[f64]| {
         let theta: [f64; K] = core::array::from_fn(|k| point[k]);
-        let [x2, x2_dot, x2_ddot] = motion.state::<f64>(&point[K..]);
+        let [x2, x2_dot, x2_ddot] = MotionAt::<f64, N, P>::state(motion, &point[K..]);
         transformed_values(
             nominal,
             &mut tracker,
@@ -772,15 +969,34 @@ where
     };
     let sampled = search::maximize(&lower, &upper, 2 * P, &certification.sampling, &mut values)?;
     let critical: Vec<usize> = motion.positions().into_iter().map(|d| K + d).collect();
-    let outcome = branch_bound::maximize(root, sampled.best, &stopping, &critical, |intervals| {
-        evaluate_box::<Pl, _, N, M, P, K>(
-            intervals,
-            2 * P,
-            &mut values,
-            |at| at.q,
-            |q, t| enclose_w::<Pl, _, N, M, P, K>(nominal, motion, intervals, &unmodelled, q, t),
-        )
-    });
+    // W_ls first, then W_eff.
+    let pursued: Vec<bool> = (0..2 * P).map(|c| c >= P || pursue_least_squares).collect();
+    let outcome = branch_bound::maximize(
+        root,
+        sampled.best,
+        &stopping,
+        &critical,
+        &pursued,
+        |intervals| {
+            evaluate_box::<Pl, _, N, M, P, K>(
+                intervals,
+                2 * P,
+                &mut values,
+                |at| at.q,
+                |q, t| {
+                    enclose_w::<Pl, _, N, M, P, K>(
+                        nominal,
+                        motion,
+                        intervals,
+                        &unmodelled,
+                        q,
+                        t,
+                        pursue_least_squares,
+                    )
+                },
+            )
+        },
+    );
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,
         at: outcome.best[c].detail,
@@ -871,7 +1087,7 @@ where
     Pl::Over<Dual<Dual<Interval>>>:
         TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
 {
-    certify(nominal, parameters, motion, certification)
+    certify(nominal, parameters, motion, certification, true)
 }
 
 /// [`certify_transformed`] with `x2''` the equivalent control of the sliding surface
@@ -881,6 +1097,10 @@ where
 /// [`TransformedSample::x2_ddot`] of the results is the equivalent control `v` there.
 /// The search's coordinates (of [`CertifiedTransformed::unbounded`]) are the
 /// parameters, then `x2d`, `e`, `x2d'`, `e'`, `x2d''`.
+///
+/// Only `W_eff` enters the sliding condition, so the subdivision pursues its gap alone
+/// ([`CertifiedTransformed::effective`]); [`CertifiedTransformed::least_squares`] is
+/// bounded on the same boxes, soundly, as tightly as they give.
 ///
 /// # Errors
 ///
@@ -903,5 +1123,79 @@ where
     Pl::Over<Dual<Dual<Interval>>>:
         TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
 {
-    certify(nominal, parameters, motion, certification)
+    certify(nominal, parameters, motion, certification, false)
+}
+
+/// [`certify_sliding`] over a tube about a reference trajectory ([`TrajectoryTube`]):
+/// the reference, its rate and its acceleration are those of one instant of the time
+/// span, not three independent boxes. The bound the sliding condition of eq. (46)
+/// needs along a planned motion.
+///
+/// The search's coordinates (of [`CertifiedTransformed::unbounded`]) are the
+/// parameters, then `t`, `e`, `e'`. [`TransformedSample::x2_ddot`] of the results is the
+/// equivalent control `v` there. As in [`certify_sliding`], the subdivision pursues the
+/// gap of `W_eff` alone.
+///
+/// # Errors
+///
+/// Those of [`certify_sliding`].
+///
+/// # Panics
+///
+/// Whatever the plant or the trajectory panics on.
+///
+/// # Example
+///
+/// The paper's reference `x2d = t/2 − 1` over `t ∈ [0, 4]` is the box of
+/// [`certify_sliding`]'s example, `x2d ∈ [−1, 1]`, `x2d' = 0.5`, `x2d'' = 0`:
+///
+/// ```
+/// # extern crate vsc_runtime as vsc;
+/// # vsc_derive::plant! {
+/// #     /// The second order system of the paper's Example, eq. (52)-(54).
+/// #     pub struct PaperPlant {
+/// #         coordinates: [q1, q2],
+/// #         velocities: [dq1, dq2],
+/// #         parameters: { alpha: 1.0, beta: 1.0, gamma: 1.0 },
+/// #         inertia: [[alpha, 0.0], [0.0, beta]],
+/// #         bias: [10.0 * q1 * q2, -80.0 * gamma * q2.powi(2) * dq2],
+/// #         constraint: [q1 - q2.powi(2)],
+/// #         tangent: [q2],
+/// #     }
+/// # }
+/// use vsc::bounds::{certify_tube, Certification, Interval, TrajectoryTube};
+/// use vsc::nalgebra::Vector2;
+/// use vsc::{PaperTrajectory, Surface};
+///
+/// let tube = TrajectoryTube {
+///     trajectory: PaperTrajectory,
+///     time: Interval::new(0.0, 4.0),
+///     error: [Interval::symmetric(0.2)],
+///     velocity_error: [Interval::symmetric(1.0)],
+///     c: [5.0],
+///     surface: Surface::Proportional,
+///     seed: Vector2::zeros(),
+///     unmodelled: None,
+/// };
+/// let certified = certify_tube(&PaperPlant::default(), &[Interval::new(0.1, 2.0); 3], &tube, &Certification::default())?;
+/// let w = certified.effective[0];
+/// assert!(w.lower <= w.upper && w.gap() <= 0.01 && !certified.budget_exhausted);
+/// # Ok::<(), vsc::bounds::BoundsError>(())
+/// ```
+pub fn certify_tube<Pl, Tr, const N: usize, const M: usize, const P: usize, const K: usize>(
+    nominal: &Pl,
+    parameters: &[Interval; K],
+    motion: &TrajectoryTube<Tr, N, P, M>,
+    certification: &Certification,
+) -> Result<CertifiedTransformed<N, P, K>, BoundsError>
+where
+    Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K> + OverScalar,
+    Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
+    Pl::Over<Dual<Interval>>:
+        TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
+    Pl::Over<Dual<Dual<Interval>>>:
+        TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
+    Tr: Trajectory<f64, P, M> + Trajectory<Interval, P, M> + Trajectory<Dual<Interval>, P, M>,
+{
+    certify(nominal, parameters, motion, certification, false)
 }

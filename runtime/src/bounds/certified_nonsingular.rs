@@ -327,15 +327,23 @@ where
         &mut values,
     )?;
     let critical: Vec<usize> = (K..K + P).collect();
-    let outcome = branch_bound::maximize(root, sampled.best, &stopping, &critical, |intervals| {
-        evaluate_box::<Pl, _, N, M, P, K>(
-            intervals,
-            2 * N * N + N,
-            &mut values,
-            |at| at.q,
-            |q, t| enclose_nonsingular::<Pl, N, M, P, K>(nominal, intervals, q, t),
-        )
-    });
+    let pursued = vec![true; 2 * N * N + N];
+    let outcome = branch_bound::maximize(
+        root,
+        sampled.best,
+        &stopping,
+        &critical,
+        &pursued,
+        |intervals| {
+            evaluate_box::<Pl, _, N, M, P, K>(
+                intervals,
+                2 * N * N + N,
+                &mut values,
+                |at| at.q,
+                |q, t| enclose_nonsingular::<Pl, N, M, P, K>(nominal, intervals, q, t),
+            )
+        },
+    );
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,
         at: outcome.best[c].detail,

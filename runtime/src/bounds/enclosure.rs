@@ -2,12 +2,11 @@
 //! linear systems with interval matrices, and of the point on the constraint manifold
 //! over a box of free coordinates (`docs/MATH.md`, "Certified switching bounds").
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 use super::dual::Dual;
 use super::interval::Interval;
 use super::manifold::residual;
-use crate::dense::solve;
 use crate::{Real, TransformedPlant};
 
 /// An interval matrix.
@@ -16,11 +15,6 @@ pub(super) type Boxed<const R: usize, const C: usize> = SMatrix<Interval, R, C>;
 /// The point matrix as intervals.
 pub(super) fn points<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> Boxed<R, C> {
     a.map(Interval::point)
-}
-
-/// The midpoint matrix.
-fn midpoints<const R: usize, const C: usize>(a: &Boxed<R, C>) -> SMatrix<f64, R, C> {
-    a.map(|x| x.midpoint())
 }
 
 /// The magnitude `max |x|` of each entry.
@@ -50,6 +44,14 @@ pub(super) trait Enclosing: Real {
         a: &SMatrix<Self, R, R>,
         b: &SMatrix<Self, R, C>,
     ) -> Option<SMatrix<Self, R, C>>;
+
+    /// An enclosure of the least-squares solution operator `A⁺ = (AᵀA)⁻¹Aᵀ` of an
+    /// `R × C` matrix of full column rank (with its derivative), or `None`: the last `C`
+    /// rows of the solution of the augmented system `[I A; Aᵀ 0] Z = [I; 0]`, whose
+    /// condition is that of `A`, where the normal equations' `AᵀA` has its square.
+    fn least_squares<const R: usize, const C: usize>(
+        a: &SMatrix<Self, R, C>,
+    ) -> Option<SMatrix<Self, C, R>>;
 }
 
 impl Enclosing for Interval {
@@ -58,6 +60,11 @@ impl Enclosing for Interval {
         b: &Boxed<R, C>,
     ) -> Option<Boxed<R, C>> {
         solve_enclosure(a, b)
+    }
+
+    fn least_squares<const R: usize, const C: usize>(a: &Boxed<R, C>) -> Option<Boxed<C, R>> {
+        let z = eliminate(augmented(a), augmented_rhs::<R, C>())?;
+        Some(SMatrix::from_fn(|i, j| z[(R + i, j)]))
     }
 }
 
@@ -79,6 +86,45 @@ impl Enclosing for Dual<Interval> {
             derivative: rate[(i, j)],
         }))
     }
+
+    /// `Z` of the augmented system `K Z = [I; 0]` and its derivative
+    /// `Z' = −K⁻¹ K' Z`, both enclosed by elimination with the value's `K`.
+    fn least_squares<const R: usize, const C: usize>(
+        a: &SMatrix<Self, R, C>,
+    ) -> Option<SMatrix<Self, C, R>> {
+        let k = augmented(&a.map(|x| x.value));
+        let z = eliminate(k.clone(), augmented_rhs::<R, C>())?;
+        let k_rate = augmented(&a.map(|x| x.derivative)).map(|x| -x);
+        let zero = Interval::point(0.0);
+        let rhs = DMatrix::from_fn(R + C, R, |i, j| {
+            (0..R + C)
+                .filter(|&l| (i < R) != (l < R))
+                .fold(zero, |sum, l| sum + k_rate[(i, l)] * z[(l, j)])
+        });
+        let rate = eliminate(k, rhs)?;
+        Some(SMatrix::from_fn(|i, j| Dual {
+            value: z[(R + i, j)],
+            derivative: rate[(R + i, j)],
+        }))
+    }
+}
+
+/// `[I A; Aᵀ 0]` of an `R × C` matrix `A` (its identity block dropped where only the
+/// off-diagonal blocks are used: [`Enclosing::least_squares`] of a dual keeps those).
+fn augmented<const R: usize, const C: usize>(a: &Boxed<R, C>) -> DMatrix<Interval> {
+    DMatrix::from_fn(R + C, R + C, |i, j| match (i < R, j < R) {
+        (true, true) => Interval::point(if i == j { 1.0 } else { 0.0 }),
+        (true, false) => a[(i, j - R)],
+        (false, true) => a[(j, i - R)],
+        (false, false) => Interval::point(0.0),
+    })
+}
+
+/// `[I; 0]`, the right-hand side of the augmented system of an `R × C` matrix.
+fn augmented_rhs<const R: usize, const C: usize>() -> DMatrix<Interval> {
+    DMatrix::from_fn(R + C, R, |i, j| {
+        Interval::point(if i == j { 1.0 } else { 0.0 })
+    })
 }
 
 /// An enclosure of every `X = A⁻¹ B` for `A` and `B` in the given interval matrices,
@@ -90,35 +136,51 @@ pub(super) fn solve_enclosure<const R: usize, const C: usize>(
     a: &Boxed<R, R>,
     b: &Boxed<R, C>,
 ) -> Option<Boxed<R, C>> {
-    if !(bounded(a) && bounded(b)) {
+    let dynamic = |m: &[Interval], columns: usize| DMatrix::from_column_slice(R, columns, m);
+    let x = eliminate(dynamic(a.as_slice(), R), dynamic(b.as_slice(), C))?;
+    Some(SMatrix::from_column_slice(x.as_slice()))
+}
+
+/// [`solve_enclosure`] on matrices of any size (the augmented systems' size is a sum
+/// of two generic ones).
+fn eliminate(mut a: DMatrix<Interval>, b: DMatrix<Interval>) -> Option<DMatrix<Interval>> {
+    let (r, c) = b.shape();
+    if !(a.iter().chain(b.iter()).all(Interval::is_bounded)) {
         return None;
     }
-    let preconditioner = points(&solve(&midpoints(a), &SMatrix::<f64, R, R>::identity())?);
-    let mut a = product(&preconditioner, a);
-    let mut b = product(&preconditioner, b);
-    for k in 0..R {
+    let preconditioner = a.map(|x| x.midpoint()).try_inverse()?.map(Interval::point);
+    let precondition = |m: &DMatrix<Interval>| {
+        DMatrix::from_fn(r, m.ncols(), |i, j| {
+            (0..r).fold(Interval::point(0.0), |sum, k| {
+                sum + preconditioner[(i, k)] * m[(k, j)]
+            })
+        })
+    };
+    a = precondition(&a);
+    let mut b = precondition(&b);
+    for k in 0..r {
         let pivot = a[(k, k)];
         if pivot.contains(0.0) {
             return None;
         }
-        for i in k + 1..R {
+        for i in k + 1..r {
             let factor = a[(i, k)] / pivot;
-            for j in k..R {
+            for j in k..r {
                 a[(i, j)] = a[(i, j)] - factor * a[(k, j)];
             }
-            for j in 0..C {
+            for j in 0..c {
                 b[(i, j)] = b[(i, j)] - factor * b[(k, j)];
             }
         }
     }
-    let mut x = Boxed::<R, C>::from_element(Interval::point(0.0));
-    for i in (0..R).rev() {
-        for j in 0..C {
-            let known = (i + 1..R).fold(b[(i, j)], |rest, k| rest - a[(i, k)] * x[(k, j)]);
+    let mut x = DMatrix::from_element(r, c, Interval::point(0.0));
+    for i in (0..r).rev() {
+        for j in 0..c {
+            let known = (i + 1..r).fold(b[(i, j)], |rest, k| rest - a[(i, k)] * x[(k, j)]);
             x[(i, j)] = known / a[(i, i)];
         }
     }
-    bounded(&x).then_some(x)
+    x.iter().all(Interval::is_bounded).then_some(x)
 }
 
 /// `D = ∂X/∂q = [J; ∂X2/∂q]` over a box of `q`: column `k` of `∂X2/∂q` is the rate of
