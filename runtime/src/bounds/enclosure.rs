@@ -258,3 +258,69 @@ where
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(AᵀA)⁻¹Aᵀ` in f64.
+    fn pseudo_inverse(a: &SMatrix<f64, 6, 3>) -> SMatrix<f64, 3, 6> {
+        (a.transpose() * a).try_inverse().expect("full rank") * a.transpose()
+    }
+
+    /// A 6 × 3 matrix whose third column is a thousand times smaller than the others,
+    /// like the 6-joint arm's `M̄⁰E2ᵀ` (its heading column), moved by `t` along a fixed
+    /// direction.
+    fn skewed(t: f64) -> SMatrix<f64, 6, 3> {
+        SMatrix::from_fn(|i, j| {
+            let entry =
+                (1.7 * i as f64 + 0.9 * j as f64 + 0.3).sin() + if i == j { 2.0 } else { 0.0 };
+            let scale = if j == 2 { 1e-3 } else { 1.0 };
+            scale * (entry + t * (0.4 * i as f64 - 0.7 * j as f64).cos())
+        })
+    }
+
+    /// The augmented system's enclosure holds `A⁺` at points of a thin box and stays
+    /// thin; the dual one holds `A⁺` and its derivative along the direction (checked by
+    /// central differences).
+    #[test]
+    fn least_squares_encloses_the_pseudo_inverse_and_its_derivative() {
+        let radius = 1e-7;
+        let centre = skewed(0.0);
+        let boxed = centre.map(|x| Interval::new(x - radius * x.abs(), x + radius * x.abs()));
+        let enclosed = Interval::least_squares(&boxed).expect("well conditioned on the box");
+        for corner in 0..4u32 {
+            let point = SMatrix::<f64, 6, 3>::from_fn(|i, j| {
+                let x = centre[(i, j)];
+                let up = (corner >> ((i + j) % 2)) & 1 == 1;
+                x + if up { radius } else { -radius } * x.abs()
+            });
+            let exact = pseudo_inverse(&point);
+            for (e, x) in enclosed.iter().zip(exact.iter()) {
+                assert!(e.contains(*x), "{e:?} misses {x}");
+            }
+        }
+        for e in enclosed.iter() {
+            assert!(e.width() <= 1e-3 * (1.0 + e.magnitude()), "{e:?} is wide");
+        }
+        let h = 1e-6;
+        let rate = (pseudo_inverse(&skewed(h)) - pseudo_inverse(&skewed(-h))) / (2.0 * h);
+        let direction = skewed(1.0) - skewed(0.0);
+        let dual = SMatrix::<Dual<Interval>, 6, 3>::from_fn(|i, j| Dual {
+            value: Interval::point(centre[(i, j)]),
+            derivative: Interval::point(direction[(i, j)]),
+        });
+        let moved = Dual::least_squares(&dual).expect("well conditioned at the point");
+        for (d, (x, r)) in moved
+            .iter()
+            .zip(pseudo_inverse(&centre).iter().zip(rate.iter()))
+        {
+            assert!(d.value.contains(*x), "{d:?} misses {x}");
+            let near = d.derivative.midpoint();
+            assert!(
+                (near - r).abs() <= 1e-5 * (1.0 + r.abs()),
+                "{d:?} against {r}"
+            );
+        }
+    }
+}
