@@ -107,7 +107,7 @@ const FORCE_GAIN: f64 = 100.0;
 const MARGIN: f64 = 1.1;
 /// The tube about the circle Ŵ is certified over: tracking errors of the tool's
 /// position (m) and heading (rad) up to TUBE, of their rates (m/s, rad/s) up to
-/// TUBE_RATE. The run is checked to stay inside; T-VSC's stays within a third of it.
+/// TUBE_RATE. The run is checked to stay inside; T-VSC's stays within 40 % of it.
 const TUBE: f64 = 2e-4;
 const TUBE_RATE: f64 = 4e-3;
 /// The certification stops once each upper bound is within GAP (relative) of the
