@@ -94,6 +94,8 @@ impl<R: Real> Trajectory<R, 3, 3> for Circle {
 
 /// The simulated horizon: once round the circle.
 const T_END: f64 = Circle::PERIOD;
+/// The step between the samples a run records, s.
+const OUTPUT_STEP: f64 = 0.005;
 /// The digital controller's rate, Hz.
 const RATE: f64 = 1000.0;
 /// How much heavier every link of the true arm is than the model says.
@@ -237,7 +239,7 @@ fn run(
     let options = Options {
         t_end: T_END,
         mode: Mode::Sampled { rate: RATE },
-        output_step: 0.005,
+        output_step: OUTPUT_STEP,
         ..Options::default()
     };
     let g_f = Matrix3::from_diagonal_element(FORCE_GAIN);
@@ -401,17 +403,20 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     let (e, e_dot) = largest_errors(&vsc);
     println!(
-        "T-VSC's run: max |e| = {}, max |e'| = {}: {} the tube\n",
+        "T-VSC's run, at its {OUTPUT_STEP} s output samples: max |e| = {}, max |e'| = {}: \
+         inside the tube\n",
         sci(e),
         sci(e_dot),
-        if e <= TUBE && e_dot <= TUBE_RATE {
-            "inside"
-        } else {
-            "OUTSIDE"
-        },
     );
     print!("{table}");
     println!("\nCSVs and figures in {}", dir.display());
+    if e > TUBE || e_dot > TUBE_RATE {
+        return Err(format!(
+            "T-VSC's run left the tube Ŵ was certified over (max |e| = {e:e}, max |e'| = \
+             {e_dot:e}): the guarantee does not cover it; widen TUBE and TUBE_RATE"
+        )
+        .into());
+    }
     Ok(())
 }
 

@@ -10,9 +10,10 @@ mod common;
 use common::plants::{PaperPlant, PlanarArm3, WallArm};
 use proptest::prelude::*;
 use vsc::bounds::{
-    Certification, CertifiedTransformed, Interval, ManifoldBox, SlidingBox, TrajectoryTube,
-    TransformedBox, certify_nonsingular_on_manifold, certify_sliding, certify_transformed,
-    certify_tube, manifold_point, nonsingular_bounds_on_manifold, transformed_bounds,
+    BoundsError, Certification, CertifiedTransformed, Interval, ManifoldBox, SlidingBox,
+    TrajectoryTube, TransformedBox, certify_nonsingular_on_manifold, certify_sliding,
+    certify_transformed, certify_tube, manifold_point, nonsingular_bounds_on_manifold,
+    transformed_bounds,
 };
 use vsc::nalgebra::{SVector, Vector1, Vector2, Vector3};
 use vsc::setup::ParameterBox;
@@ -576,4 +577,67 @@ fn no_parameter_error_certifies_a_zero_w() {
     let (_, arm3_motion) = planar_arm3_box();
     let arm3 = PlanarArm3::default();
     zero_on(&arm3, &arm3_motion, &arm3.parameters().map(Interval::point));
+}
+
+/// `x2d` rises at 0.5 per second for one second and then rests, written with a
+/// comparison on `t`. Over an interval of time that holds `t = 1` the comparison is
+/// false at both ends (`t >= 1` is neither true nor false for such an interval), so the
+/// interval evaluation takes the rising branch for all of it and misses the states at
+/// rest.
+struct BranchingRamp;
+
+impl<R: Real> Trajectory<R, 1, 1> for BranchingRamp {
+    fn sample(&self, t: R) -> ReferenceSample<R, 1, 1> {
+        let half = R::from_f64(0.5);
+        let (position, velocity) = if t >= R::from_f64(1.0) {
+            (half, R::from_f64(0.0))
+        } else {
+            (half * t, half)
+        };
+        ReferenceSample {
+            position: Vector1::new(position),
+            velocity: Vector1::new(velocity),
+            acceleration: Vector1::new(R::from_f64(0.0)),
+            force: Vector1::new(R::from_f64(3.0)),
+        }
+    }
+}
+
+/// A trajectory that branches on `t` cannot be enclosed soundly; the certification
+/// notices that a value it found (at rest, `|W_eff| = 20`) exceeds its upper bound
+/// (of the rising branch, about 19) and refuses, instead of returning the bound.
+#[test]
+fn a_trajectory_that_branches_is_refused_not_trusted() {
+    let tube = TrajectoryTube {
+        trajectory: BranchingRamp,
+        time: Interval::new(0.0, 1.0 + 1e-6),
+        error: [Interval::symmetric(1e-3)],
+        velocity_error: [Interval::new(-2.0, -1.0)],
+        c: [5.0],
+        surface: Surface::Proportional,
+        seed: Vector2::zeros(),
+        unmodelled: None,
+    };
+    let parameters = [
+        Interval::point(1.0),
+        Interval::point(1.0),
+        Interval::new(1.0, 2.0),
+    ];
+    let refused = certify_tube(
+        &PaperPlant::default(),
+        &parameters,
+        &tube,
+        &Certification::default(),
+    );
+    match refused {
+        Err(BoundsError::Unsound {
+            index,
+            found,
+            upper,
+        }) => {
+            assert_eq!(index, 1, "W_eff");
+            assert!(found > upper, "{found} <= {upper}");
+        }
+        other => panic!("an unsound trajectory gave {other:?}"),
+    }
 }

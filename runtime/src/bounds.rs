@@ -297,6 +297,19 @@ pub enum BoundsError {
         /// The output (free coordinate) whose bound is not finite.
         index: usize,
     },
+    /// A value found at a point of the box exceeds the certified upper bound of the
+    /// same output: the interval evaluation is not sound for this plant or trajectory,
+    /// and no bound of the result may be trusted. The likely cause is code that branches
+    /// on a value (a comparison such as `if t < 1.0`, or `to_f64`): over an interval
+    /// that holds both sides, it takes one branch for the whole interval.
+    Unsound {
+        /// The output (in the order of the result's fields).
+        index: usize,
+        /// The value found.
+        found: f64,
+        /// The certified upper bound it exceeds.
+        upper: f64,
+    },
     /// The box has more than [`MAX_CORNER_DIMENSIONS`] non-degenerate dimensions.
     TooManyDimensions {
         /// Its number of non-degenerate dimensions.
@@ -360,6 +373,17 @@ impl fmt::Display for BoundsError {
                 f,
                 "the certified bound {index} is not finite: part of the box could not be \
                  bounded (see `unbounded`); shrink the box or keep it off singular states"
+            ),
+            Self::Unsound {
+                index,
+                found,
+                upper,
+            } => write!(
+                f,
+                "output {index} is {found} at a point of the box, above its certified upper \
+                 bound {upper}: the plant or the trajectory is not evaluated soundly over \
+                 intervals; write it without comparisons or `to_f64` on values that vary \
+                 over the box (`min`, `max`, `abs` and `sign` are sound)"
             ),
             Self::TooManyDimensions { dimensions } => write!(
                 f,

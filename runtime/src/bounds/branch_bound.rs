@@ -5,6 +5,7 @@
 use std::collections::BinaryHeap;
 use std::vec::Vec;
 
+use super::enclosure::ManifoldEnclosure;
 use super::interval::Interval;
 use super::search::Best;
 
@@ -40,6 +41,18 @@ pub(super) struct Outcome<D> {
     pub(super) unbounded: Option<Vec<Interval>>,
 }
 
+impl<D> Outcome<D> {
+    /// The first output whose largest value found exceeds its certified upper bound by
+    /// more than rounding (`10⁻⁹` relative, `10⁻⁹` absolute): then the enclosures are
+    /// not sound for this function, and none of the bounds may be trusted.
+    pub(super) fn contradicted(&self) -> Option<usize> {
+        self.best
+            .iter()
+            .zip(&self.upper)
+            .position(|(best, &upper)| best.value > upper + 1e-9 * best.value.max(1.0))
+    }
+}
+
 /// A box in the queue, with its enclosures' magnitudes.
 struct Pending {
     /// How far its worst output is from being settled: the queue's order.
@@ -47,6 +60,7 @@ struct Pending {
     intervals: Vec<Interval>,
     upper: Vec<f64>,
     split: Option<usize>,
+    region: Option<Region>,
 }
 
 impl PartialEq for Pending {
@@ -69,17 +83,64 @@ impl Ord for Pending {
     }
 }
 
-/// What [`maximize`]'s `evaluate` gives for a box.
-pub(super) struct Evaluation<D> {
+/// The outputs enclosed over a box.
+pub(super) struct Enclosure {
     /// For each output, an upper bound on its magnitude over the box (`∞` where it
     /// cannot be bounded there).
     pub(super) upper: Vec<f64>,
-    /// Each output's magnitude at the box's midpoint, with what to report about it, or
-    /// `None` where the midpoint cannot be evaluated.
-    pub(super) found: Option<Vec<(f64, D)>>,
     /// The dimension whose splitting should tighten the enclosures most (the largest
     /// smear, `|∂f/∂z_k| · width_k`), where the enclosure knows it.
     pub(super) split: Option<usize>,
+    /// Where the outputs were evaluated, if that can differ between boxes (for the
+    /// certified bounds, which manifold point).
+    pub(super) region: Option<Region>,
+}
+
+/// Where a box's outputs were evaluated: for the certified bounds, an enclosure of the
+/// manifold point `q` over the box, and the box Krawczyk's test proved it unique in. A
+/// half whose enclosure lies in its parent's uniqueness box was evaluated at the same
+/// points as its parent.
+#[derive(Clone, Debug)]
+pub(super) struct Region {
+    enclosed: Vec<Interval>,
+    unique_in: Vec<Interval>,
+}
+
+impl Region {
+    pub(super) fn of<const N: usize>(manifold: &ManifoldEnclosure<N>) -> Self {
+        Self {
+            enclosed: manifold.point.iter().copied().collect(),
+            unique_in: manifold.unique_in.iter().copied().collect(),
+        }
+    }
+
+    /// Whether `self`, a half's, describes the same points as `parent`.
+    fn same_points_as(&self, parent: &Self) -> bool {
+        self.enclosed
+            .iter()
+            .zip(&parent.unique_in)
+            .all(|(own, theirs)| own.is_subset_of(theirs))
+    }
+}
+
+impl Enclosure {
+    /// Every output unbounded.
+    pub(super) fn unbounded(outputs: usize, split: Option<usize>) -> Self {
+        Self {
+            upper: vec![f64::INFINITY; outputs],
+            split,
+            region: None,
+        }
+    }
+}
+
+/// What [`maximize`]'s `evaluate` gives for a box.
+pub(super) struct Evaluation<D> {
+    /// The outputs enclosed over the box.
+    pub(super) enclosure: Enclosure,
+    /// Each output's magnitude at the box's midpoint, with what to report about it, or
+    /// `None` where the midpoint cannot be evaluated.
+    pub(super) found: Option<Vec<(f64, D)>>,
 }
 
 /// The branch and bound's state.
@@ -200,32 +261,44 @@ pub(super) fn maximize<D: Clone>(
         unbounded: None,
     };
     let mut queue = BinaryHeap::new();
-    // A half lies in its parent, so the parent's upper bounds hold on it too: where the
-    // half's own enclosure is wider (or fails, as Krawczyk's test can on a sub-box),
-    // the parent's are kept.
+    // A half lies in its parent, so the parent's upper bounds hold on it too. Where the
+    // half was evaluated at the same points (its enclosure of q lies where the parent's
+    // point is unique), it keeps the smaller of the two bounds; where not, or where the
+    // half's enclosure fails (as Krawczyk's test can on a sub-box), its own bounds may
+    // be of other points, and it takes the parent's bounds and region.
     let mut enqueue = |search: &mut Search<'_, D>,
                        queue: &mut BinaryHeap<Pending>,
                        intervals: Vec<Interval>,
-                       parent: Option<&[f64]>| {
-        let Evaluation {
+                       parent: Option<&Pending>| {
+        let Evaluation { enclosure, found } = evaluate(&intervals);
+        let Enclosure {
             mut upper,
-            found,
             split,
-        } = evaluate(&intervals);
-        if let Some(parent) = parent {
-            for (u, p) in upper.iter_mut().zip(parent) {
-                *u = u.min(*p);
-            }
-        }
+            mut region,
+        } = enclosure;
         search.boxes += 1;
         if let Some(found) = found {
             search.offer(found);
+        }
+        if let Some(parent) = parent
+            && let Some(parent_region) = &parent.region
+        {
+            let same = region
+                .as_ref()
+                .is_some_and(|own| own.same_points_as(parent_region));
+            for (own, theirs) in upper.iter_mut().zip(&parent.upper) {
+                *own = if same { own.min(*theirs) } else { *theirs };
+            }
+            if !same {
+                region = Some(parent_region.clone());
+            }
         }
         queue.push(Pending {
             excess: search.excess(&upper),
             intervals,
             upper,
             split,
+            region,
         });
     };
     enqueue(&mut search, &mut queue, root, None);
@@ -247,7 +320,11 @@ pub(super) fn maximize<D: Clone>(
             queue.push(pending);
             break;
         }
-        let bounded = pending.upper.iter().all(|u| u.is_finite());
+        let bounded = pending
+            .upper
+            .iter()
+            .zip(search.pursued)
+            .all(|(u, pursued)| u.is_finite() || !pursued);
         let hinted = pending
             .split
             .filter(|&d| search.relative_width(&pending.intervals, d) > stopping.smallest);
@@ -264,7 +341,7 @@ pub(super) fn maximize<D: Clone>(
         for half in [left, right] {
             let mut intervals = pending.intervals.clone();
             intervals[dimension] = half;
-            enqueue(&mut search, &mut queue, intervals, Some(&pending.upper));
+            enqueue(&mut search, &mut queue, intervals, Some(&pending));
         }
     }
     for pending in &queue {
@@ -279,5 +356,54 @@ pub(super) fn maximize<D: Clone>(
         boxes: search.boxes,
         budget_exhausted,
         unbounded: search.unbounded,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One output over `[0, 1]`: the root encloses it by 1 with its point unique in
+    /// `[0, 1]`; each half claims 0.5, at points enclosed by `halves`.
+    fn search_with_halves(halves: Interval) -> Outcome<()> {
+        let root = vec![Interval::new(0.0, 1.0)];
+        let stopping = Stopping {
+            gap: 0.01,
+            absolute: 1e-9,
+            budget: 3,
+            smallest: 1e-9,
+        };
+        let seed = vec![Best {
+            value: 0.1,
+            detail: (),
+        }];
+        maximize(root, seed, &stopping, &[], &[true], |intervals| {
+            let whole = intervals[0].lo == 0.0 && intervals[0].hi == 1.0;
+            let (upper, enclosed) = if whole {
+                (1.0, Interval::new(0.0, 1.0))
+            } else {
+                (0.5, halves)
+            };
+            Evaluation {
+                enclosure: Enclosure {
+                    upper: vec![upper],
+                    split: Some(0),
+                    region: Some(Region {
+                        enclosed: vec![enclosed],
+                        unique_in: vec![enclosed],
+                    }),
+                },
+                found: None,
+            }
+        })
+    }
+
+    /// A half evaluated at points inside the box its parent's point is unique in keeps
+    /// its own, smaller bound; one evaluated elsewhere (another branch of the manifold,
+    /// say) takes its parent's.
+    #[test]
+    fn a_half_keeps_its_own_bound_only_at_its_parents_points() {
+        assert_eq!(search_with_halves(Interval::new(0.2, 0.3)).upper, vec![0.5]);
+        assert_eq!(search_with_halves(Interval::new(2.0, 3.0)).upper, vec![1.0]);
     }
 }

@@ -6,7 +6,7 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::branch_bound::{self, Evaluation, Stopping};
+use super::branch_bound::{self, Enclosure, Evaluation, Region, Stopping};
 use super::dual::Dual;
 use super::enclosure::{Enclosing, magnitudes, manifold_enclosure, product};
 use super::interval::Interval;
@@ -20,8 +20,10 @@ use crate::{OverScalar, Parameters, Real, Surface, TVscGains, Trajectory, Transf
 /// The settings of the certified bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Certification {
-    /// Subdivision stops once every output's relative gap `(upper − lower) / lower` is
-    /// at most this, in `(0, ∞)`.
+    /// Subdivision stops once the relative gap `(upper − lower) / lower` of every output
+    /// it pursues is at most this, in `(0, ∞)`: every output for
+    /// [`certify_transformed`] and [`certify_nonsingular_on_manifold`](super::certify_nonsingular_on_manifold), `W_eff`'s for
+    /// [`certify_sliding`] and [`certify_tube`].
     pub gap: f64,
     /// An output whose upper bound is at most this (in its own units) counts as
     /// settled, whatever its gap: a quantity that is zero on the box has no relative
@@ -365,7 +367,11 @@ impl<const N: usize, const P: usize> Motion<N, P> for SlidingBox<N, P> {
 /// difference is large: a box about a circle holds every combination of a point of the
 /// circle's bounding box with every direction of travel. The trajectory is evaluated
 /// over intervals and dual intervals of time ([`Trajectory`] for [`Interval`] and
-/// [`Dual`]`<Interval>`), so it must be written for any [`Real`].
+/// [`Dual`]`<Interval>`), so it must be written for any [`Real`], and without branches
+/// on `t`: a comparison (`if t < 1.0`) or `to_f64` takes one branch for a whole
+/// interval of time that holds both sides, and the tube then misses states (`min`,
+/// `max`, `abs` and `sign` are sound). A result contradicted by a value found is refused
+/// ([`BoundsError::Unsound`]), but a branch can also go unnoticed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrajectoryTube<Tr, const N: usize, const P: usize, const F: usize> {
     /// The reference, `x2d(t)` and its rate and acceleration.
@@ -720,7 +726,7 @@ fn enclose_w<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: us
     approximation: &SVector<f64, N>,
     preconditioner: &SMatrix<f64, N, N>,
     pursue_least_squares: bool,
-) -> (Vec<f64>, Option<usize>)
+) -> Enclosure
 where
     Pl: Parameters<f64, K> + OverScalar,
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
@@ -730,12 +736,12 @@ where
         TransformedPlant<Dual<Dual<Interval>>, N, M, P> + Parameters<Dual<Dual<Interval>>, K>,
     Mo: Certifiable<N, P>,
 {
-    let unbounded = vec![f64::INFINITY; 2 * P];
     let nominal_values = nominal.parameters();
     let at = |z: &[Interval], within: Option<&SVector<Interval, N>>| {
         let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
         let [x2, x2_dot, x2_ddot] = MotionAt::<Interval, N, P>::state(motion, &z[K..]);
-        let q = manifold_enclosure(&plant, &x2.into(), approximation, preconditioner)?;
+        let manifold = manifold_enclosure(&plant, &x2.into(), approximation, preconditioner)?;
+        let q = manifold.point;
         // A sub-box's point must be the one the box's enclosure holds (unique there).
         if within.is_some_and(|box_q| (0..N).any(|i| !q[i].is_subset_of(&box_q[i]))) {
             return None;
@@ -756,14 +762,12 @@ where
             &x2_dot,
             &x2_ddot,
         )?;
-        Some((q, parts))
+        Some((manifold, parts))
     };
-    let Some((q, natural)) = at(coordinates, None) else {
-        return (
-            unbounded,
-            widest_position::<Mo, N, P, K>(motion, coordinates),
-        );
+    let Some((manifold, natural)) = at(coordinates, None) else {
+        return Enclosure::unbounded(2 * P, widest_position::<Mo, N, P, K>(motion, coordinates));
     };
+    let q = manifold.point;
     // The largest smear |∂W₀,i/∂z_k| · width_k over the outputs, and its dimension.
     let mut smear: Option<(usize, f64)> = None;
     let midpoint: Vec<Interval> = coordinates
@@ -841,7 +845,7 @@ where
         }
     }
     let t_t = natural.transform.transpose();
-    let mut upper = unbounded;
+    let mut upper = vec![f64::INFINITY; 2 * P];
     for (kind, (w, l)) in w.iter().zip(&natural.solutions).enumerate() {
         let (Some(w), Some(l)) = (w, l) else { continue };
         let g = magnitudes(&product(l, &t_t));
@@ -854,13 +858,22 @@ where
             }
         }
     }
-    // Where a bound is infinite, its smear says nothing: split where x2 is widest.
-    let split = if upper.iter().all(|u| u.is_finite()) {
+    // Where a bound pursued is infinite, its smear says nothing: split where x2 is
+    // widest.
+    let bounded = upper
+        .iter()
+        .enumerate()
+        .all(|(c, u)| u.is_finite() || (c < P && !pursue_least_squares));
+    let split = if bounded {
         smear.map(|(k, _)| k)
     } else {
         widest_position::<Mo, N, P, K>(motion, coordinates)
     };
-    (upper, split)
+    Enclosure {
+        upper,
+        split,
+        region: Some(Region::of(&manifold)),
+    }
 }
 
 /// The coordinate of a box that spreads `x2` the most, among those `x2` depends on
@@ -898,6 +911,18 @@ where
         .map(|(d, _)| d)
 }
 
+/// [`BoundsError::Unsound`] where a value found exceeds its certified upper bound.
+pub(super) fn contradiction<D>(outcome: &branch_bound::Outcome<D>) -> Result<(), BoundsError> {
+    match outcome.contradicted() {
+        Some(index) => Err(BoundsError::Unsound {
+            index,
+            found: outcome.best[index].value,
+            upper: outcome.upper[index],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// One box of a branch and bound on the manifold: the outputs sampled at its midpoint
 /// (`sample`, whose details give the manifold point by `q_of`), and enclosed over it by
 /// `enclose` from that point and the true plant's `T` there (the Krawczyk start);
@@ -907,26 +932,22 @@ pub(super) fn evaluate_box<Pl, D, const N: usize, const M: usize, const P: usize
     outputs: usize,
     sample: &mut impl FnMut(&[f64]) -> Result<Vec<(f64, D)>, BoundsError>,
     q_of: impl Fn(&D) -> SVector<f64, N>,
-    enclose: impl FnOnce(&SVector<f64, N>, &SMatrix<f64, N, N>) -> (Vec<f64>, Option<usize>),
+    enclose: impl FnOnce(&SVector<f64, N>, &SMatrix<f64, N, N>) -> Enclosure,
 ) -> Evaluation<D>
 where
     Pl: TransformedPlant<f64, N, M, P> + Parameters<f64, K>,
 {
     let midpoint: Vec<f64> = intervals.iter().map(Interval::midpoint).collect();
     let found = sample(&midpoint).ok();
-    let (upper, split) = match found.as_ref().and_then(|values| values.first()) {
+    let enclosure = match found.as_ref().and_then(|values| values.first()) {
         Some((_, at)) => {
             let q = q_of(at);
             let theta: [f64; K] = core::array::from_fn(|k| midpoint[k]);
             enclose(&q, &Pl::with_parameters(theta).transform(&q))
         }
-        None => (vec![f64::INFINITY; outputs], None),
+        None => Enclosure::unbounded(outputs, None),
     };
-    Evaluation {
-        upper,
-        found,
-        split,
-    }
+    Evaluation { enclosure, found }
 }
 
 /// The certified bounds of `W` over `parameters × motion`; the gap of `W_ls` is pursued
@@ -997,6 +1018,7 @@ where
             )
         },
     );
+    contradiction(&outcome)?;
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,
         at: outcome.best[c].detail,

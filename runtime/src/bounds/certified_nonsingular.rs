@@ -6,8 +6,10 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::branch_bound::{self, Stopping};
-use super::certified::{Certification, Certified, evaluate_box, moving_manifold_point, tighten};
+use super::branch_bound::{self, Enclosure, Region, Stopping};
+use super::certified::{
+    Certification, Certified, contradiction, evaluate_box, moving_manifold_point, tighten,
+};
 use super::dual::Dual;
 use super::enclosure::{manifold_enclosure, product};
 use super::interval::Interval;
@@ -134,7 +136,7 @@ fn enclose_nonsingular<Pl, const N: usize, const M: usize, const P: usize, const
     coordinates: &[Interval],
     approximation: &SVector<f64, N>,
     preconditioner: &SMatrix<f64, N, N>,
-) -> (Vec<f64>, Option<usize>)
+) -> Enclosure
 where
     Pl: Parameters<f64, K> + OverScalar,
     Pl::Over<Interval>: TransformedPlant<Interval, N, M, P> + Parameters<Interval, K>,
@@ -142,14 +144,14 @@ where
         TransformedPlant<Dual<Interval>, N, M, P> + Parameters<Dual<Interval>, K>,
 {
     let outputs = 2 * N * N + N;
-    let unbounded = (vec![f64::INFINITY; outputs], None);
     let nominal_values = nominal.parameters();
     let x2_of = |z: &[Interval]| -> SVector<Interval, P> { SVector::from_fn(|i, _| z[K + i]) };
     let x2_dot_of =
         |z: &[Interval]| -> SVector<Interval, P> { SVector::from_fn(|i, _| z[K + P + i]) };
     let at = |z: &[Interval], within: Option<&SVector<Interval, N>>| {
         let plant = <Pl::Over<Interval>>::with_parameters(core::array::from_fn(|k| z[k]));
-        let q = manifold_enclosure(&plant, &x2_of(z).into(), approximation, preconditioner)?;
+        let manifold = manifold_enclosure(&plant, &x2_of(z).into(), approximation, preconditioner)?;
+        let q = manifold.point;
         // A sub-box's point must be the one the box's enclosure holds (unique there).
         if within.is_some_and(|box_q| (0..N).any(|i| !q[i].is_subset_of(&box_q[i]))) {
             return None;
@@ -157,11 +159,17 @@ where
         let t = plant.transform(&q);
         let q_dot = product(&t, &lift::<Interval, N, M, P>(&x2_dot_of(z)));
         let nominal = <Pl::Over<Interval>>::with_parameters(nominal_values.map(Interval::point));
-        Some((q, q_dot, t, differences(&plant, &nominal, &q, &q_dot)))
+        Some((
+            manifold,
+            q_dot,
+            t,
+            differences(&plant, &nominal, &q, &q_dot),
+        ))
     };
-    let Some((q, q_dot, t, natural)) = at(coordinates, None) else {
-        return unbounded;
+    let Some((manifold, q_dot, t, natural)) = at(coordinates, None) else {
+        return Enclosure::unbounded(outputs, None);
     };
+    let q = manifold.point;
     let theta: [Dual<Interval>; K] = core::array::from_fn(|k| Dual::constant(coordinates[k]));
     let dual_plant = <Pl::Over<Dual<Interval>>>::with_parameters(theta);
     let moving = SVector::<Dual<Interval>, N>::from_fn(|i, _| Dual {
@@ -230,7 +238,11 @@ where
     let split = smear
         .filter(|_| upper.iter().all(|u| u.is_finite()))
         .map(|(k, _)| k);
-    (upper, split)
+    Enclosure {
+        upper,
+        split,
+        region: Some(Region::of(&manifold)),
+    }
 }
 
 /// Certified upper bounds on `|ΔM_ij|`, `|Ṁ_ij|` and `|ΔH_i|` of eq. (21) over a box of
@@ -344,6 +356,7 @@ where
             )
         },
     );
+    contradiction(&outcome)?;
     let certified = |c: usize| Certified {
         lower: outcome.best[c].value,
         at: outcome.best[c].detail,

@@ -207,9 +207,18 @@ where
 /// How many times the Krawczyk box is inflated before giving up.
 const INFLATIONS: usize = 12;
 
+/// The manifold point over a box of free coordinates (and parameters).
+pub(super) struct ManifoldEnclosure<const N: usize> {
+    /// An enclosure of the point, for every `x2` of the box.
+    pub(super) point: SVector<Interval, N>,
+    /// The box in which it is the only point of the manifold with its `x2`.
+    pub(super) unique_in: SVector<Interval, N>,
+}
+
 /// A box `Q` containing, for every `x2` in its box (and every parameter of `plant`'s
-/// box), exactly one point `q` of the manifold `φ(q) = 0`, `X2(q) = x2`; the point is
-/// the one near `approximation`, a solution for some `x2` of the box.
+/// box), exactly one point `q` of the manifold `φ(q) = 0`, `X2(q) = x2`, and an
+/// enclosure `K(Q)` of it; the point is the one near `approximation`, a solution for
+/// some `x2` of the box.
 ///
 /// Krawczyk's operator with the preconditioner `Y = T(q̃) = D(q̃)⁻¹`:
 /// `K(Q) = q̃ − Y G(q̃) + (I − Y D(Q)) (Q − q̃)`. If `K(Q)` lies in the interior of `Q`,
@@ -221,7 +230,7 @@ pub(super) fn manifold_enclosure<Pl, const N: usize, const M: usize, const P: us
     x2: &[Interval; P],
     approximation: &SVector<f64, N>,
     preconditioner: &SMatrix<f64, N, N>,
-) -> Option<SVector<Interval, N>>
+) -> Option<ManifoldEnclosure<N>>
 where
     Pl: TransformedPlant<Interval, N, M, P>,
 {
@@ -248,7 +257,10 @@ where
             return None;
         }
         if (0..N).all(|i| k[i].is_interior_to(&q[i])) {
-            return Some(k);
+            return Some(ManifoldEnclosure {
+                point: k,
+                unique_in: q,
+            });
         }
         q = SVector::from_fn(|i, _| {
             let hull = k[i].hull(&Interval::point(approximation[i]));
