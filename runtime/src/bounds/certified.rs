@@ -706,7 +706,8 @@ pub(super) fn tighten(
 }
 
 /// Upper bounds on `|W_ls,i|` and then `|W_eff,i|` over a box of the search, each `∞`
-/// where the box cannot be bounded.
+/// where the box cannot be bounded; the split follows the `pursued` outputs (in the
+/// same order).
 ///
 /// `q` is enclosed on the true plant's manifold (Krawczyk, from the midpoint's
 /// solution `approximation` with the preconditioner `T` there), `q' = T [0; x2']`;
@@ -725,7 +726,7 @@ fn enclose_w<Pl, Mo, const N: usize, const M: usize, const P: usize, const K: us
     unmodelled: &SVector<f64, N>,
     approximation: &SVector<f64, N>,
     preconditioner: &SMatrix<f64, N, N>,
-    pursue_least_squares: bool,
+    pursued: &[bool],
 ) -> Enclosure
 where
     Pl: Parameters<f64, K> + OverScalar,
@@ -836,7 +837,7 @@ where
                     |face| at(face, Some(&q)).and_then(|(_, parts)| w0(&parts)[kind].map(|v| v[i])),
                 );
                 w[i] = enclosure;
-                if let Some((k, s)) = output_smear.filter(|_| kind == 1 || pursue_least_squares)
+                if let Some((k, s)) = output_smear.filter(|_| pursued[kind * P + i])
                     && smear.is_none_or(|(_, best)| s > best)
                 {
                     smear = Some((k, s));
@@ -862,8 +863,8 @@ where
     // widest.
     let bounded = upper
         .iter()
-        .enumerate()
-        .all(|(c, u)| u.is_finite() || (c < P && !pursue_least_squares));
+        .zip(pursued)
+        .all(|(u, pursued)| u.is_finite() || !pursued);
     let split = if bounded {
         smear.map(|(k, _)| k)
     } else {
@@ -1012,7 +1013,7 @@ where
                         &unmodelled,
                         q,
                         t,
-                        pursue_least_squares,
+                        &pursued,
                     )
                 },
             )
