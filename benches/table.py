@@ -9,11 +9,17 @@ against CasADi's C (ratios within one casadi-c run) and against the numeric refe
 (ratios within the laws run).
 
     python3 benches/table.py [CASADI_C_RUN ...]
+    python3 benches/table.py --interleaved INTERLEAVED_RUN ...
 
 Each CASADI_C_RUN is a copy of benches/casadi-c/target/criterion from an earlier run;
 with them, the first table also shows the ratio generated / C of every run and their
 median, since on a busy machine one run's ratios can be off by a factor of 2 where
 another process happened to run during one of the two measurements.
+
+With --interleaved, each INTERLEAVED_RUN is the output of one run of
+`cargo bench --manifest-path benches/casadi-c/Cargo.toml --bench interleaved`, and the
+table gives the last run's 10th-percentile times, the ratio generated / C of each run
+(10th percentiles) and their median.
 """
 
 import json
@@ -48,7 +54,30 @@ def show(value, digits=2):
     return "–" if value is None else f"{value:.{digits}f}"
 
 
+def interleaved(paths):
+    """The table of several runs of benches/casadi-c/benches/interleaved.rs."""
+    runs = []
+    for path in paths:
+        rows = {}
+        for line in pathlib.Path(path).read_text().splitlines():
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) == 8 and cells[1].startswith("`"):
+                rows[(cells[0], cells[1])] = (float(cells[5]), float(cells[6]))
+        runs.append(rows)
+    header = "".join(f" run {i + 1} |" for i in range(len(runs)))
+    print(f"| plant | function | generated, p10 | CasADi C, p10 | generated / C |{header} median |")
+    print("|---|---|---:|---:|---:|" + "---:|" * (len(runs) + 1))
+    for key, (gen, c) in runs[-1].items():
+        each = [r[key][0] / r[key][1] if key in r else None for r in runs]
+        known = [x for x in each if x is not None]
+        print(f"| {key[0]} | {key[1]} | {ns(gen)} | {ns(c)} | {show(gen / c)} |"
+              + "".join(f" {show(x)} |" for x in each) + f" {show(statistics.median(known))} |")
+
+
 def main():
+    if sys.argv[1:2] == ["--interleaved"]:
+        interleaved(sys.argv[2:])
+        return
     c_run = medians(ROOT / "benches/casadi-c/target/criterion")
     laws_run = medians(ROOT / "target/criterion")
     earlier = [medians(d) for d in sys.argv[1:]]
