@@ -20,7 +20,6 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use vsc::Parameters;
-use vsc_bench_casadi_c::Call;
 
 #[allow(dead_code, reason = "the plants are shared with the tests")]
 #[path = "../../../tests/common/plants.rs"]
@@ -30,10 +29,10 @@ mod plants;
 #[path = "../../cases/mod.rs"]
 mod cases;
 
-mod c_inputs;
+mod side_by_side;
 
-use c_inputs::c_inputs;
 use cases::{Calling, Case, Kernel, Laws};
+use side_by_side::checked_call;
 
 /// Every kernel of one plant: generated Rust and CasADi's C in one group each.
 fn plant<P, const N: usize, const M: usize, const K: usize>(
@@ -46,17 +45,7 @@ fn plant<P, const N: usize, const M: usize, const K: usize>(
 {
     for kernel in Kernel::ALL {
         let what = format!("{name}/{kernel}");
-        let mut call = Call::new(
-            vsc_bench_casadi_c::function(name, kernel.name()),
-            c_inputs(kernel, &case, parameters),
-        );
-        assert_eq!(call.call(), 0, "{what}: CasADi's C failed");
-        cases::assert_close(
-            &call.output(0),
-            &cases::evaluate(kernel, &plant, &case),
-            1e-12,
-            &format!("{what}: CasADi's C vs generated Rust"),
-        );
+        let mut call = checked_call(name, kernel, &plant, &case, parameters);
         let mut group = c.benchmark_group(&what);
         cases::bench(&mut group, "generated_f64", kernel, &plant, &case);
         cases::bench_calling(

@@ -27,10 +27,10 @@ mod plants;
 #[path = "../../cases/mod.rs"]
 mod cases;
 
-mod c_inputs;
+mod side_by_side;
 
-use c_inputs::c_inputs;
 use cases::{Case, Kernel, Laws};
+use side_by_side::checked_call;
 
 /// Calls per round and side.
 const CALLS: usize = 2_000;
@@ -123,17 +123,7 @@ fn plant<P, const N: usize, const M: usize, const K: usize>(
         if !what.contains(filter) {
             continue;
         }
-        let mut call = Call::new(
-            vsc_bench_casadi_c::function(name, kernel.name()),
-            c_inputs(kernel, &case, parameters),
-        );
-        assert_eq!(call.call(), 0, "{what}: CasADi's C failed");
-        cases::assert_close(
-            &call.output(0),
-            &cases::evaluate(kernel, &plant, &case),
-            1e-12,
-            &format!("{what}: CasADi's C vs generated Rust"),
-        );
+        let mut call = checked_call(name, kernel, &plant, &case, parameters);
         let (mut generated, mut c) = (Vec::new(), Vec::new());
         for _ in 0..ROUNDS {
             generated.push(time_generated(kernel, &plant, &case));

@@ -1,10 +1,44 @@
-//! The inputs of CasADi's C functions, shared by the two benchmarks of this crate.
+//! What the two benchmarks of this crate share: CasADi's C function of a kernel, with
+//! its inputs, checked against the generated Rust before either is timed.
 
-use crate::cases::{Case, Kernel};
+use vsc_bench_casadi_c::Call;
+
+use crate::cases::{self, Case, Kernel, Laws};
+
+/// CasADi's C function of `kernel` of plant `name`, ready to call on `case`, after
+/// checking that it gives the generated method's result (to 1e-12 relative).
+///
+/// # Panics
+///
+/// If the C function fails or disagrees.
+pub fn checked_call<P, const N: usize, const M: usize, const K: usize>(
+    name: &str,
+    kernel: Kernel,
+    plant: &P,
+    case: &Case<f64, N, M, K>,
+    parameters: &[f64],
+) -> Call
+where
+    P: Laws<f64, N, M, K>,
+{
+    let what = format!("{name}/{kernel}");
+    let mut call = Call::new(
+        vsc_bench_casadi_c::function(name, kernel.name()),
+        c_inputs(kernel, case, parameters),
+    );
+    assert_eq!(call.call(), 0, "{what}: CasADi's C failed");
+    cases::assert_close(
+        &call.output(0),
+        &cases::evaluate(kernel, plant, case),
+        1e-12,
+        &format!("{what}: CasADi's C vs generated Rust"),
+    );
+    call
+}
 
 /// The C function's inputs for `kernel`: the groups of docs/BRIDGE.md in the order of
 /// its function table, matrices column-major, `p` the plant's parameters.
-pub fn c_inputs<const N: usize, const M: usize, const K: usize>(
+fn c_inputs<const N: usize, const M: usize, const K: usize>(
     kernel: Kernel,
     x: &Case<f64, N, M, K>,
     p: &[f64],
