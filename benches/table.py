@@ -56,13 +56,22 @@ def show(value, digits=2):
 
 def interleaved(paths):
     """The table of several runs of benches/casadi-c/benches/interleaved.rs."""
+    if not paths:
+        sys.exit("--interleaved needs the output files of one or more runs of the interleaved bench")
     runs = []
     for path in paths:
+        try:
+            text = pathlib.Path(path).read_text()
+        except OSError as e:
+            sys.exit(f"cannot read {path}: {e.strerror}")
         rows = {}
-        for line in pathlib.Path(path).read_text().splitlines():
+        for line in text.splitlines():
             cells = [c.strip() for c in line.strip().strip("|").split("|")]
             if len(cells) == 8 and cells[1].startswith("`"):
                 rows[(cells[0], cells[1])] = (float(cells[5]), float(cells[6]))
+        if not rows:
+            sys.exit(f"{path} holds no table rows of the interleaved bench "
+                     "(cargo bench --bench interleaved writes them to standard output)")
         runs.append(rows)
     header = "".join(f" run {i + 1} |" for i in range(len(runs)))
     print(f"| plant | function | generated, p10 | CasADi C, p10 | generated / C |{header} median |")

@@ -108,13 +108,14 @@ impl Summary {
 }
 
 /// Every kernel of one plant whose `Plant/kernel` contains `filter`, one table row
-/// each, then the row of its coordinates' sine and cosine.
+/// each, then the row of its coordinates' sine and cosine; whether any kernel was timed.
 fn plant<P, const N: usize, const M: usize, const K: usize>(
     name: &str,
     (plant, case): (P, Case<f64, N, M, K>),
     parameters: &[f64],
     filter: &str,
-) where
+) -> bool
+where
     P: Laws<f64, N, M, K>,
 {
     let mut timed = false;
@@ -148,6 +149,7 @@ fn plant<P, const N: usize, const M: usize, const K: usize>(
             sin_cos.min, sin_cos.p10
         );
     }
+    timed
 }
 
 fn main() {
@@ -161,11 +163,18 @@ fn main() {
     println!("|---|---|---:|---:|---:|---:|---:|---:|");
     let paper = cases::paper_plant();
     let p = paper.0.parameters();
-    plant("PaperPlant", paper, &p, &filter);
+    let mut timed = plant("PaperPlant", paper, &p, &filter);
     let wall = cases::wall_arm();
     let p = wall.0.parameters();
-    plant("WallArm", wall, &p, &filter);
+    timed |= plant("WallArm", wall, &p, &filter);
     let arm = cases::planar_arm3();
     let p = arm.0.parameters();
-    plant("PlanarArm3", arm, &p, &filter);
+    timed |= plant("PlanarArm3", arm, &p, &filter);
+    if !timed {
+        eprintln!(
+            "no kernel matches {filter:?}: a filter keeps the rows whose `Plant/kernel` \
+             contains it, e.g. `WallArm` or `PlanarArm3/ctc`"
+        );
+        std::process::exit(2);
+    }
 }

@@ -46,6 +46,18 @@ fn c_inputs<const N: usize, const M: usize, const K: usize>(
     let (q, qd) = (x.q.as_slice().to_vec(), x.qd.as_slice().to_vec());
     let v = |s: &[f64]| s.to_vec();
     let (ns, t, ctc, joint, free) = (&x.ns_vsc, &x.t_vsc, &x.ctc, &x.joint, &x.free);
+    // What `t_vsc` and `ctc` both read first: the state, λ and the reference sample.
+    let tracking = || {
+        vec![
+            q.clone(),
+            qd.clone(),
+            v(x.lambda.as_slice()),
+            v(free.position.as_slice()),
+            v(free.velocity.as_slice()),
+            v(free.acceleration.as_slice()),
+            v(free.force.as_slice()),
+        ]
+    };
     match kernel {
         Kernel::ContactForce => vec![q, qd, v(x.u.as_slice()), v(p)],
         Kernel::ProjectorPinv => vec![q, v(p)],
@@ -64,35 +76,29 @@ fn c_inputs<const N: usize, const M: usize, const K: usize>(
             v(ns.h_hat.as_slice()),
             v(p),
         ],
-        Kernel::TVsc => vec![
-            q,
-            qd,
-            v(x.lambda.as_slice()),
-            v(free.position.as_slice()),
-            v(free.velocity.as_slice()),
-            v(free.acceleration.as_slice()),
-            v(free.force.as_slice()),
-            v(x.integral.as_slice()),
-            v(t.c.as_slice()),
-            vec![t.epsilon1],
-            vec![t.epsilon2],
-            v(t.w_hat.as_slice()),
-            v(t.g_f.as_slice()),
-            vec![t.surface.weight::<f64>()],
-            v(p),
-        ],
-        Kernel::Ctc => vec![
-            q,
-            qd,
-            v(x.lambda.as_slice()),
-            v(free.position.as_slice()),
-            v(free.velocity.as_slice()),
-            v(free.acceleration.as_slice()),
-            v(free.force.as_slice()),
-            v(ctc.g_v.as_slice()),
-            v(ctc.g_d.as_slice()),
-            v(ctc.g_f.as_slice()),
-            v(p),
-        ],
+        Kernel::TVsc => [
+            tracking(),
+            vec![
+                v(x.integral.as_slice()),
+                v(t.c.as_slice()),
+                vec![t.epsilon1],
+                vec![t.epsilon2],
+                v(t.w_hat.as_slice()),
+                v(t.g_f.as_slice()),
+                vec![t.surface.weight::<f64>()],
+                v(p),
+            ],
+        ]
+        .concat(),
+        Kernel::Ctc => [
+            tracking(),
+            vec![
+                v(ctc.g_v.as_slice()),
+                v(ctc.g_d.as_slice()),
+                v(ctc.g_f.as_slice()),
+                v(p),
+            ],
+        ]
+        .concat(),
     }
 }
