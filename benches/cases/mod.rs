@@ -7,7 +7,6 @@
 //! at its root.
 
 use std::fmt;
-use std::hint::black_box;
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion};
@@ -264,6 +263,45 @@ where
     }
 }
 
+/// `$time!(call)`, with `call` the expression that calls `$kernel` on `$plant` with the
+/// inputs of case `$x`, for a macro `$time` of the caller that times an expression.
+/// Outside this module, include it with `#[macro_use]`.
+///
+/// One `black_box` per call on the plant and the inputs together: the compiler must
+/// then reload every input from memory it knows nothing about, so nothing is hoisted
+/// out of a timed loop, at the cost of one store and load (a `black_box` per argument
+/// would add a store-to-load round trip each, several ns on the smallest kernels).
+macro_rules! on_kernel {
+    ($kernel:expr, $plant:expr, $x:expr, $time:ident) => {{
+        use ::std::hint::black_box;
+        match $kernel {
+            $crate::cases::Kernel::NsVsc => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.ns_vsc(&x.q, &x.qd, &x.joint, &x.ns_vsc)
+            }),
+            $crate::cases::Kernel::TVsc => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.t_vsc(&x.q, &x.qd, &x.lambda, &x.free, &x.integral, &x.t_vsc)
+            }),
+            $crate::cases::Kernel::Ctc => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.ctc(&x.q, &x.qd, &x.lambda, &x.free, &x.ctc)
+            }),
+            $crate::cases::Kernel::ContactForce => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.contact_force(&x.q, &x.qd, &x.u)
+            }),
+            $crate::cases::Kernel::ProjectorPinv => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.projector_pinv(&x.q)
+            }),
+            $crate::cases::Kernel::TransformedBias => $time!({
+                let (p, x) = black_box(($plant, $x));
+                p.transformed_bias(&x.q, &x.qd)
+            }),
+        }
+    }};
+}
 /// How the timed loop calls the generated method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Calling {
@@ -315,36 +353,7 @@ pub fn bench_calling<R, P, const N: usize, const M: usize, const K: usize>(
             }
         };
     }
-    // One black_box per call on the plant and the inputs together: the compiler must
-    // then reload every input from memory it knows nothing about, so nothing is hoisted
-    // out of the loop, at the cost of one store and load (a black_box per argument
-    // would add a store-to-load round trip each, several ns on the smallest kernels).
-    match kernel {
-        Kernel::NsVsc => time!({
-            let (p, x) = black_box((plant, x));
-            p.ns_vsc(&x.q, &x.qd, &x.joint, &x.ns_vsc)
-        }),
-        Kernel::TVsc => time!({
-            let (p, x) = black_box((plant, x));
-            p.t_vsc(&x.q, &x.qd, &x.lambda, &x.free, &x.integral, &x.t_vsc)
-        }),
-        Kernel::Ctc => time!({
-            let (p, x) = black_box((plant, x));
-            p.ctc(&x.q, &x.qd, &x.lambda, &x.free, &x.ctc)
-        }),
-        Kernel::ContactForce => time!({
-            let (p, x) = black_box((plant, x));
-            p.contact_force(&x.q, &x.qd, &x.u)
-        }),
-        Kernel::ProjectorPinv => time!({
-            let (p, x) = black_box((plant, x));
-            p.projector_pinv(&x.q)
-        }),
-        Kernel::TransformedBias => time!({
-            let (p, x) = black_box((plant, x));
-            p.transformed_bias(&x.q, &x.qd)
-        }),
-    };
+    on_kernel!(kernel, plant, x, time);
 }
 
 /// Panics unless `got` and `want` agree to `rel` relative to the larger magnitude

@@ -24,6 +24,7 @@ use vsc_bench_casadi_c::Call;
 mod plants;
 
 #[allow(dead_code, reason = "shared with benches/laws.rs, which times more")]
+#[macro_use]
 #[path = "../../cases/mod.rs"]
 mod cases;
 
@@ -38,7 +39,7 @@ const CALLS: usize = 2_000;
 const ROUNDS: usize = 300;
 
 /// ns per call of `CALLS` calls of `kernel`, inlined into the loop as in
-/// `cases::bench`: the plant and the inputs pass through one `black_box` per call.
+/// `cases::bench` (`cases::on_kernel`).
 #[inline(never)]
 fn time_generated<P, const N: usize, const M: usize, const K: usize>(
     kernel: Kernel,
@@ -49,25 +50,15 @@ where
     P: Laws<f64, N, M, K>,
 {
     macro_rules! time {
-        (|$p:ident, $x:ident| $call:expr) => {{
+        ($call:expr) => {{
             let start = Instant::now();
             for _ in 0..CALLS {
-                let ($p, $x) = black_box((plant, x));
                 black_box($call);
             }
             start.elapsed().as_secs_f64() * 1e9 / CALLS as f64
         }};
     }
-    match kernel {
-        Kernel::NsVsc => time!(|p, x| p.ns_vsc(&x.q, &x.qd, &x.joint, &x.ns_vsc)),
-        Kernel::TVsc => {
-            time!(|p, x| p.t_vsc(&x.q, &x.qd, &x.lambda, &x.free, &x.integral, &x.t_vsc))
-        }
-        Kernel::Ctc => time!(|p, x| p.ctc(&x.q, &x.qd, &x.lambda, &x.free, &x.ctc)),
-        Kernel::ContactForce => time!(|p, x| p.contact_force(&x.q, &x.qd, &x.u)),
-        Kernel::ProjectorPinv => time!(|p, x| p.projector_pinv(&x.q)),
-        Kernel::TransformedBias => time!(|p, x| p.transformed_bias(&x.q, &x.qd)),
-    }
+    on_kernel!(kernel, plant, x, time)
 }
 
 /// ns per call of `CALLS` calls of the C function.
