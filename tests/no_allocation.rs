@@ -1,12 +1,16 @@
 //! The generated functions and the controllers' `step` allocate nothing: a counting
-//! global allocator sees no allocation while they run.
+//! global allocator sees no allocation made by the test's thread while they run.
+//!
+//! The count is per thread: libtest's main thread, the only other thread of the test
+//! binary, sometimes allocates while the test runs, and a global count saw that in 9 of
+//! 200 runs.
 
 #[allow(dead_code, reason = "each test crate uses part of the shared plants")]
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::plants::{PaperPlant, PlanarArm3};
 use vsc::nalgebra::{SVector, Vector2, Vector3};
@@ -15,15 +19,19 @@ use vsc::{
     ReferenceSample, TVsc, TVscController, TVscGains, Trajectory, TransformedPlant,
 };
 
-/// Counts every allocation made through it.
+/// Counts every allocation made through it, per thread.
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread. A `const`-initialised `Cell` needs no
+    /// allocation and no destructor, so the allocator can use it.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
 // SAFETY: delegates to the system allocator, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|count| count.set(count.get() + 1));
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.alloc(layout) }
     }
@@ -37,11 +45,11 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Allocations made by `f`.
+/// Allocations made by `f`, which runs on this thread.
 fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 #[test]
