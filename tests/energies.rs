@@ -1,6 +1,7 @@
 //! Plants declared by their energies (`kinetic`, `potential`) against the same plants
 //! declared with M and F written out (derived by SymPy, tests/common/derive_arms.py):
-//! every generated function agrees to 1e-12 on 256 random states each, and the
+//! every generated function agrees to 1e-12 on 256 random states each (relative, or
+//! absolute where a sum of forces cancels below 1: `SUM_FLOOR`), and the
 //! reference's own derivation of M and F from the energies (num-dual) agrees with the
 //! hand-written ones.
 
@@ -22,11 +23,14 @@ use vsc::{
 const REL: f64 = 1e-12;
 /// Below this magnitude a quantity is compared absolutely.
 const FLOOR: f64 = 1e-9;
-/// Below this magnitude (in N or N m) a control input is compared absolutely: a law's
-/// `u` is a sum of terms of the size of the gains and forces (1 to 100 here) that can
-/// cancel to nearly zero (NS-VSC's `u = K(...)` inside the boundary layer), where the
-/// two derivations' rounding, ~1e-14 of the terms, is all that is left.
-const LAW_FLOOR: f64 = 1.0;
+/// Below this magnitude a force, an acceleration or a control input is compared
+/// absolutely. F, γ, λ, H, F̄ and a law's `u` are sums of terms of the size of the
+/// velocities squared, the inputs, the gravity forces and the gains (1 to 100 here),
+/// and those terms can cancel to nearly zero: λ where `u` nearly balances F, NS-VSC's
+/// `u = K(...)` inside the boundary layer. There the two derivations' rounding, ~1e-14
+/// of the terms, is all that is left: in one draw λ = -2.6e-3 differed by 3.9e-15,
+/// 1.5e-12 of itself; in another F̄ = 7.0e-3 by 9.6e-15.
+const SUM_FLOOR: f64 = 1.0;
 
 /// Every generated function of `energies` against the same function of `matrices`,
 /// at the state of `s`; and the reference's M and F of `energies` against the
@@ -45,7 +49,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
     let (a, b) = (matrices, energies);
     let (q, qd, u) = (&s.q, &s.qd, &s.u);
     assert_close(&b.inertia(q), &a.inertia(q), REL, FLOOR, "M");
-    assert_close(&b.bias(q, qd), &a.bias(q, qd), REL, FLOOR, "F");
+    assert_close(&b.bias(q, qd), &a.bias(q, qd), REL, SUM_FLOOR, "F");
     let reference = Reference(b);
     assert_close(
         &reference.inertia(q),
@@ -58,7 +62,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &reference.bias(q, qd),
         &a.bias(q, qd),
         REL,
-        FLOOR,
+        SUM_FLOOR,
         "reference F",
     );
     assert_close(&b.jacobian(q), &a.jacobian(q), REL, FLOOR, "J");
@@ -66,14 +70,14 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.jacobian_dot_qdot(q, qd),
         &a.jacobian_dot_qdot(q, qd),
         REL,
-        FLOOR,
+        SUM_FLOOR,
         "γ",
     );
     assert_close(
         &b.contact_force(q, qd, u),
         &a.contact_force(q, qd, u),
         REL,
-        FLOOR,
+        SUM_FLOOR,
         "λ",
     );
     assert_close(&b.projector(q), &a.projector(q), REL, FLOOR, "K");
@@ -82,7 +86,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.reduced_bias(q, qd),
         &a.reduced_bias(q, qd),
         REL,
-        FLOOR,
+        SUM_FLOOR,
         "H",
     );
     assert_close(&b.transform(q), &a.transform(q), REL, FLOOR, "T");
@@ -97,7 +101,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.transformed_bias(q, qd),
         &a.transformed_bias(q, qd),
         REL,
-        FLOOR,
+        SUM_FLOOR,
         "F̄",
     );
 
@@ -125,7 +129,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.t_vsc(q, qd, &lambda, &reference, &integral, &t_vsc),
         &a.t_vsc(q, qd, &lambda, &reference, &integral, &t_vsc),
         REL,
-        LAW_FLOOR,
+        SUM_FLOOR,
         "T-VSC u",
     );
     let ctc = CtcGains {
@@ -137,7 +141,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.ctc(q, qd, &lambda, &reference, &ctc),
         &a.ctc(q, qd, &lambda, &reference, &ctc),
         REL,
-        LAW_FLOOR,
+        SUM_FLOOR,
         "CTC u",
     );
     let joint = ReferenceSample {
@@ -158,7 +162,7 @@ fn same_functions<A, B, const N: usize, const M: usize, const P: usize>(
         &b.ns_vsc(q, qd, &joint, &ns_vsc),
         &a.ns_vsc(q, qd, &joint, &ns_vsc),
         REL,
-        LAW_FLOOR,
+        SUM_FLOOR,
         "NS-VSC u",
     );
 }
