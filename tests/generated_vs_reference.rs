@@ -1,6 +1,7 @@
 //! The generated code (CasADi's derivation) against the numeric reference (automatic
 //! differentiation and dense factorizations of the declared expressions), on random
-//! parameters and states of the three plants: 1e-9 relative in f64, 1e-4 in f32.
+//! parameters and states of the three plants: 1e-9 relative in f64, 1e-4 in f32
+//! (relative to the size of the terms λ is the sum of, in f32: `contact_force_terms`).
 
 #[allow(dead_code, reason = "each test crate uses part of the shared plants")]
 mod common;
@@ -8,6 +9,7 @@ mod common;
 use common::states::{self, Sample, Single, to_f32};
 use common::tolerance::{assert_close, assert_close_f32};
 use proptest::prelude::*;
+use vsc::nalgebra::{SMatrix, SVector};
 use vsc::reference::Reference;
 use vsc::{Plant, RawModel, RawTangent, TransformedPlant};
 
@@ -19,6 +21,25 @@ const FLOOR: f64 = 1e-9;
 /// manifold φ = q1 − q2² cancels to nearly zero, and f32 can only give it to an absolute
 /// accuracy of its epsilon times the size of the terms, which are of order one here.
 const FLOOR_F32: f64 = 1.0;
+
+/// The size of the terms whose sum is λ of eq. 5, `λ = A⁻¹ [J M⁻¹ (F − u) − γ]` with
+/// `A = J M⁻¹ Jᵀ`, entry by entry: the largest entry of
+/// `|A⁻¹| (|J| |M⁻¹ (F − u)| + |γ|)`. Rounding errs by about the epsilon times this,
+/// not times λ: in one draw of the wall arm the bracket was 20.7 − 14.1 − 6.68 =
+/// −0.11, λ 0.86, and f32's error 2.2e-4.
+fn contact_force_terms<const N: usize, const M: usize>(
+    inertia: SMatrix<f64, N, N>,
+    bias: &SVector<f64, N>,
+    jacobian: &SMatrix<f64, M, N>,
+    gamma: &SVector<f64, M>,
+    u: &SVector<f64, N>,
+) -> f64 {
+    let inertia = inertia.cholesky().expect("M is positive definite");
+    let acceleration = inertia.solve(&(bias - u));
+    let a = jacobian * inertia.solve(&jacobian.transpose());
+    let a_inverse = a.cholesky().expect("J has full rank").inverse();
+    (a_inverse.abs() * (jacobian.abs() * acceleration.abs() + gamma.abs())).amax()
+}
 
 /// Every [`Plant`] item of the generated plant against the reference.
 fn plant_agrees<P, const N: usize, const M: usize>(s: &Sample<P, N>)
@@ -103,7 +124,15 @@ where
     let gamma = r.jacobian_dot_qdot(q64, qd64);
     assert_close_f32(&g.jacobian_dot_qdot(q, qd), &gamma, F32, FLOOR_F32, "γ");
     let lambda = r.contact_force(q64, qd64, u64);
-    assert_close_f32(&g.contact_force(q, qd, u), &lambda, F32, FLOOR_F32, "λ");
+    let terms = contact_force_terms(
+        r.inertia(q64),
+        &r.bias(q64, qd64),
+        &r.jacobian(q64),
+        &gamma,
+        u64,
+    );
+    let floor = FLOOR_F32.max(terms);
+    assert_close_f32(&g.contact_force(q, qd, u), &lambda, F32, floor, "λ");
     assert_close_f32(&g.projector(q), &r.projector(q64), F32, FLOOR_F32, "K");
     assert_close_f32(
         &g.projector_pinv(q),
