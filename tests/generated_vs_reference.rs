@@ -24,9 +24,10 @@ const FLOOR_F32: f64 = 1.0;
 
 /// The size of the terms whose sum is λ of eq. 5, `λ = A⁻¹ [J M⁻¹ (F − u) − γ]` with
 /// `A = J M⁻¹ Jᵀ`, entry by entry: the largest entry of
-/// `|A⁻¹| (|J| |M⁻¹ (F − u)| + |γ|)`. Rounding errs by about the epsilon times this,
-/// not times λ: in one draw of the wall arm the bracket was 20.7 − 14.1 − 6.68 =
-/// −0.11, λ 0.86, and f32's error 2.2e-4.
+/// `|A⁻¹| (|J| |M⁻¹ (F − u)| + |γ|)`. Rounding errs by a small multiple of the epsilon
+/// times this, not times λ: in one draw of the wall arm the bracket was
+/// −20.7 + 14.1 + 6.68 = 0.11, with κ(M) ≈ 95; λ was 0.86, the terms 332, and f32's
+/// error 2.2e-4.
 fn contact_force_terms<const N: usize, const M: usize>(
     inertia: SMatrix<f64, N, N>,
     bias: &SVector<f64, N>,
